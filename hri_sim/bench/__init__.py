@@ -1,0 +1,1 @@
+"""Benchmarks behind ``hri-sim bench``: medians over many runs, with the machine named."""

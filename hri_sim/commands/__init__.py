@@ -1,0 +1,5 @@
+"""One module per ``hri-sim`` subcommand, each with ``add_parser(subparsers)``."""
+
+from hri_sim.commands import bench, mpc, replay
+
+COMMANDS = (replay, mpc, bench)

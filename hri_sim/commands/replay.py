@@ -1,0 +1,51 @@
+"""``hri-sim replay``: the original 2016 logs through our MPC, decision by decision."""
+
+from __future__ import annotations
+
+import sys
+import warnings
+
+from controllers.eye_contact import make_mpc, model_for
+from hri_sim.commands.options import add_backend_options
+from hri_sim.errors import LogFormatError
+from hri_sim.original_log import read_original_log
+from hri_sim.replay import infer_goal, median_ms, overall_agreement, replay_log
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("replay", help="replay original session logs and report agreement",
+                       description=__doc__.split("``: ")[1])
+    p.add_argument("files", nargs="+", metavar="FILE", help="original session log(s)")
+    p.add_argument("--goal", choices=("auto", "connection", "awkward"), default="auto",
+                   help="auto infers it from how often the logged robot stared (default: %(default)s)")
+    add_backend_options(p)
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    mpcs = {}
+    results = []
+    failed = False
+    print(f"{'log':<28} {'goal':<10} {'decisions':>9} {'agreement':>9}")
+    for path in args.files:
+        name = path.rsplit("/", 1)[-1]
+        try:
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                log = read_original_log(path)
+            for w in caught:
+                print(f"hri-sim replay: warning: {w.message}", file=sys.stderr)
+        except LogFormatError as exc:
+            print(f"{name:<28} {'-':<10} {'-':>9} {'error':>9}  {exc}")
+            failed = True
+            continue
+        goal = infer_goal(log) if args.goal == "auto" else args.goal
+        if goal not in mpcs:
+            mpcs[goal] = make_mpc(model_for(goal), args.backend, args.solver)
+        result = replay_log(log, mpcs[goal], goal)
+        results.append(result)
+        print(f"{name:<28} {goal:<10} {result.decisions:>9} {result.agreement:>9.4f}")
+    agreement, decisions = overall_agreement(results)
+    print(f"median solve: {median_ms(results):.3f} ms ({args.backend})")
+    print(f"agreement: {agreement:.4f} over {decisions} decisions")
+    return 1 if failed else 0
