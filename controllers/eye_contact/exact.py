@@ -127,7 +127,7 @@ class ExactMPC:
         cost = self._q[0] * np.einsum("ij,ij->i", err_c, err_c) \
             + self._q[1] * np.einsum("ij,ij->i", err_a, err_a)
         best = int(np.argmin(cost))
-        return float(cost[best]), tuple(int(v) for v in self._gaze[best]), conn[best], awk[best]
+        return cost, tuple(int(v) for v in self._gaze[best]), conn[best], awk[best]
 
     def _evaluate_prefixes(self, start: SolveInput, staring_at_start: int):
         m = self.model
@@ -172,17 +172,39 @@ class ExactMPC:
         # Prefix slot of the best sequence at level p: its low p + 1 bits.
         predicted_c = [start.connection] + [history[p][0][best & ((2 << p) - 1)] for p in range(P - 1)]
         predicted_a = [start.awkwardness] + [history[p][1][best & ((2 << p) - 1)] for p in range(P - 1)]
-        return float(cost[best]), gaze, np.array(predicted_c), np.array(predicted_a)
+        return cost, gaze, np.array(predicted_c), np.array(predicted_a)
+
+    def _staring_at_start_options(self, start: SolveInput) -> tuple[int, ...]:
+        # At d_0 == z_0 the big-M form allows either staring flag: both are candidates.
+        if start.duration == start.threshold:
+            return (0, 1)
+        return (int(start.duration >= start.threshold),)
+
+    def all_costs(self, start: SolveInput) -> tuple[np.ndarray, np.ndarray]:
+        """Every plan and its cost: ``(gaze (2^(P-1), P-1) of 0/1, cost (2^(P-1),))``.
+
+        For checks (is the optimum unique?) and for studying the cost landscape.
+        """
+        T = self.model.horizon - 1
+        evaluate = self._evaluate_tables if self.method == "tables" else self._evaluate_prefixes
+        cost = np.min([evaluate(start, s)[0] for s in self._staring_at_start_options(start)], axis=0)
+        index = np.arange(cost.size)[:, None]
+        if self.method == "tables":
+            gaze = (index >> np.arange(T - 1, -1, -1)[None, :]) & 1
+        else:
+            gaze = (index >> np.arange(T)[None, :]) & 1
+        return gaze.astype(np.int8), cost
 
     def solve(self, start: SolveInput) -> Plan:
         t0 = time.perf_counter()
         evaluate = self._evaluate_tables if self.method == "tables" else self._evaluate_prefixes
-        if start.duration == start.threshold:
-            # At d_0 == z_0 the big-M form allows either staring flag: take the cheaper.
-            cost, gaze, conn, awk = min((evaluate(start, s) for s in (0, 1)), key=lambda r: r[0])
+        options = self._staring_at_start_options(start)
+        if len(options) == 1:
+            costs, gaze, conn, awk = evaluate(start, options[0])
         else:
-            cost, gaze, conn, awk = evaluate(start, int(start.duration >= start.threshold))
+            costs, gaze, conn, awk = min((evaluate(start, s) for s in options),
+                                         key=lambda r: r[0].min())
         solve_ms = (time.perf_counter() - t0) * 1e3
-        return Plan(robot_gaze=gaze, cost=cost,
+        return Plan(robot_gaze=gaze, cost=float(costs.min()),
                     solve_ms=solve_ms, backend=self.name,
                     predicted=np.column_stack([conn, awk]))

@@ -10,6 +10,7 @@ non-reciprocation u2_p = g_p (1 - u1) + (1 - g_p) u1 is affine in g_p (DPP).
 from __future__ import annotations
 
 import time
+import warnings
 
 import cvxpy as cp
 import cvxpy.reductions.solvers.defines as solver_defines
@@ -121,8 +122,16 @@ class MIQPMPC:
         self.u4_0.value = float(start.switched)
         t0 = time.perf_counter()
         try:
-            self.problem.solve(solver=self.solver, **self._options)
+            with warnings.catch_warnings():
+                # An inaccurate optimum is accepted (its status says so) and its plan
+                # re-evaluated exactly below; the warning itself is noise per solve.
+                warnings.filterwarnings("ignore", message="Solution may be inaccurate")
+                self.problem.solve(solver=self.solver, **self._options)
         except cp.SolverError as exc:
+            elapsed = time.perf_counter() - t0
+            if self.time_limit_s is not None and elapsed >= self.time_limit_s:
+                # Stopped by the limit with no incumbent: CVXPY only says "failed".
+                raise SolverTimeout(f"{self.solver}: no solution within {self.time_limit_s} s") from None
             raise SolverFailed(f"{self.solver}: {exc}") from None
         solve_ms = (time.perf_counter() - t0) * 1e3
         status = self.problem.status

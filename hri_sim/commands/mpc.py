@@ -11,7 +11,9 @@ code is then 2.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
+import os
 import math
 import sys
 
@@ -32,8 +34,18 @@ def add_parser(sub) -> None:
     p.set_defaults(run=run)
 
 
-def _reject_constant(token: str):
-    raise ValueError(f"{token} is not a number JSON allows")
+@contextlib.contextmanager
+def solver_output_to_stderr():
+    """Stdout is this command's data channel: a native solver library's own prints
+    (SCIP writes a few notices straight to file descriptor 1) go to stderr."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    os.dup2(2, 1)
+    try:
+        yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
 
 
 def run(args) -> int:
@@ -45,8 +57,10 @@ def run(args) -> int:
         if not line.strip():
             continue
         try:
-            data = json.loads(line, parse_constant=_reject_constant)
-            plan = mpc.solve(SolveInput.from_mapping(data))
+            data = json.loads(line)   # NaN/Infinity parse, then fail validation by field
+            start = SolveInput.from_mapping(data)
+            with solver_output_to_stderr():
+                plan = mpc.solve(start)
         except (ValueError, InvalidInput) as exc:
             what = f"invalid JSON: {exc.msg}" if isinstance(exc, json.JSONDecodeError) else str(exc)
             print(f"hri-sim mpc: error: line {lineno}: {what}", file=sys.stderr)

@@ -1,0 +1,65 @@
+"""The paper's MIQP (CVXPY + SCIP) agrees with the exact backend."""
+
+import numpy as np
+import pytest
+
+from controllers.errors import InvalidInput, SolverTimeout
+from controllers.eye_contact import make_mpc, model_for
+from controllers.eye_contact.exact import ExactMPC
+from controllers.eye_contact.miqp import MIQPMPC, mip_solvers
+from tests.conftest import random_solve_inputs
+
+HORIZONS = (4, 6, 8, 10, 12)
+STATES_PER_HORIZON = 40           # 200 per goal over the five horizons
+
+
+def test_scip_is_an_available_mip_solver():
+    assert "SCIP" in mip_solvers()
+
+
+@pytest.mark.parametrize("goal", ["connection", "awkward"])
+def test_problem_is_built_once_and_dpp(goal):
+    mpc = MIQPMPC(model_for(goal))
+    assert mpc.problem.is_dcp(dpp=True)
+    problem = mpc.problem
+    for start in random_solve_inputs(seed=1, n=3):
+        mpc.solve(start)
+    assert mpc.problem is problem
+
+
+@pytest.mark.parametrize("goal", ["connection", "awkward"])
+@pytest.mark.parametrize("horizon", HORIZONS)
+def test_exact_and_miqp_agree_on_random_states(goal, horizon):
+    model = model_for(goal, horizon=horizon)
+    exact, miqp = ExactMPC(model), MIQPMPC(model)
+    compared_plans = 0
+    for start in random_solve_inputs(seed=1000 * horizon + len(goal), n=STATES_PER_HORIZON):
+        e, m = exact.solve(start), miqp.solve(start)
+        assert m.cost == pytest.approx(e.cost, rel=1e-6, abs=1e-9)
+        # Unique when no other plan is within the solver's tolerance of the optimum.
+        _, costs = exact.all_costs(start)
+        runner_up = np.partition(costs, 1)[1]
+        if runner_up - e.cost > 1e-6 * max(1.0, e.cost):
+            assert m.robot_gaze == e.robot_gaze
+            compared_plans += 1
+        # The solver's own objective is the same optimum up to its tolerances.
+        assert m.solver_cost == pytest.approx(e.cost, rel=1e-5, abs=1e-6)
+    assert compared_plans >= STATES_PER_HORIZON // 2
+
+
+def test_a_solver_that_runs_out_of_time_raises_a_typed_error():
+    mpc = MIQPMPC(model_for("connection", horizon=12), time_limit_s=1e-9)
+    with pytest.raises(SolverTimeout):
+        mpc.solve(random_solve_inputs(seed=3, n=1)[0])
+
+
+@pytest.mark.parametrize("solver, message", [("NOPE", "not installed"),
+                                             ("HIGHS", "cannot solve mixed-integer")])
+def test_unknown_or_unsuitable_solvers_are_rejected(solver, message):
+    with pytest.raises(InvalidInput, match=message):
+        make_mpc(model_for("connection"), "miqp", solver)
+
+
+def test_unknown_backend_is_rejected():
+    with pytest.raises(InvalidInput, match="backend"):
+        make_mpc(model_for("connection"), "gurobi")

@@ -1,0 +1,41 @@
+"""Regression: both backends reproduce every robot-gaze decision of the 2016 logs."""
+
+import pytest
+
+from controllers.eye_contact import make_mpc, model_for
+from hri_sim.original_log import read_original_log
+from hri_sim.replay import infer_goal, replay_log
+from tests.conftest import REGULAR_LOGS, TUNING_LOG
+
+# Goals inferred by eye in the logs' README (awkward runs stare about 30 % of the time).
+DOCUMENTED_GOALS = {
+    "2016-10-2_12-56-23": "awkward", "2016-10-2_13-3-37": "connection",
+    "2016-10-2_17-36-33": "connection", "2016-10-2_17-52-10": "connection",
+    "2016-10-2_18-13-31": "awkward", "2016-10-2_18-16-42": "awkward",
+    "2016-10-2_18-21-23": "awkward", "2016-10-2_18-24-48": "awkward",
+    "2016-10-2_18-35-19": "awkward", "2016-10-2_18-46-21": "connection",
+    "2016-10-2_18-50-33": "connection", "2016-10-2_18-6-33": "awkward",
+}
+
+
+@pytest.mark.parametrize("path", REGULAR_LOGS, ids=lambda p: p.stem)
+def test_goal_inference_matches_the_documented_goal(path):
+    assert infer_goal(read_original_log(path)) == DOCUMENTED_GOALS[path.stem]
+
+
+@pytest.mark.parametrize("backend", ["exact", "miqp"])
+@pytest.mark.parametrize("path", REGULAR_LOGS, ids=lambda p: p.stem)
+def test_every_logged_decision_is_reproduced(path, backend):
+    log = read_original_log(path)
+    goal = DOCUMENTED_GOALS[path.stem]
+    result = replay_log(log, make_mpc(model_for(goal), backend), goal)
+    assert result.decisions == len(log) - 3
+    assert result.mismatched_rows == []
+
+
+def test_the_tuning_log_is_mostly_but_not_fully_reproduced():
+    # 18-44-59 ran with other settings (its first row already differs from the plant).
+    with pytest.warns(UserWarning):
+        log = read_original_log(TUNING_LOG)
+    result = replay_log(log, make_mpc(model_for("connection")), "connection")
+    assert 0.85 <= result.agreement < 1.0
