@@ -1,5 +1,5 @@
 """One module per ``hri-sim`` subcommand, each with ``add_parser(subparsers)``."""
 
-from hri_sim.commands import bench, mpc, replay
+from hri_sim.commands import bench, mpc, replay, session
 
-COMMANDS = (replay, mpc, bench)
+COMMANDS = (replay, mpc, session, bench)

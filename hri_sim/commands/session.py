@@ -1,0 +1,56 @@
+"""``hri-sim session``: one simulated participant session; writes DIR/summary.json."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from hri_sim.atomic import ensure_output_dir, write_json
+from hri_sim.commands.options import add_backend_options, positive_float
+from hri_sim.human import HumanTraits
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("session", help="run one simulated participant session",
+                       description=__doc__.split("``: ")[1])
+    p.add_argument("--goal", choices=("connection", "awkward"), default="connection",
+                   help="what the MPC maximises (default: %(default)s)")
+    p.add_argument("--seconds", type=positive_float, default=90.0,
+                   help="simulated session length (default: %(default)s)")
+    p.add_argument("--seed", type=int, default=0, help="the one seed of the session (default: %(default)s)")
+    p.add_argument("--kinematic", action="store_true",
+                   help="no physics: the decision is the gaze")
+    p.add_argument("--no-render", action="store_true",
+                   help="no offscreen camera images")
+    p.add_argument("--physics-hz", type=int, default=600,
+                   help="physics rate, a whole multiple of the 3 Hz control rate (default: %(default)s)")
+    p.add_argument("--human-rate", type=positive_float, default=0.2,
+                   help="the person's gaze switches per second (default: %(default)s)")
+    p.add_argument("--no-eyelids", action="store_true",
+                   help="lids fixed open, as the paper's robot after its lid motors burnt out")
+    p.add_argument("--tolerance-deg", type=positive_float, default=5.0,
+                   help="eye contact: eye axes within this angle of the person's eyes (default: %(default)s)")
+    add_backend_options(p)
+    p.add_argument("--out", type=Path, default=None,
+                   help="output folder (default: logs/session-GOAL-SEED)")
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    from hri_sim.session import SessionConfig, run_session
+    config = SessionConfig(goal=args.goal, seconds=args.seconds, seed=args.seed,
+                           physics_hz=args.physics_hz, kinematic=args.kinematic,
+                           backend=args.backend, solver=args.solver,
+                           human=HumanTraits(gaze_switch_rate=args.human_rate),
+                           eye_contact_tolerance_deg=args.tolerance_deg,
+                           eyelids=not args.no_eyelids)
+    out = ensure_output_dir(args.out or Path("logs") / f"session-{args.goal}-{args.seed}")
+    result = run_session(config)
+    summary = result.summary()
+    write_json(out / "summary.json", summary)
+    shown = ("robot_gaze_commanded", "robot_eye_contact_realised", "human_gaze", "mutual_gaze",
+             "staring", "switches_per_min", "final_connection", "final_awkwardness",
+             "realtime_factor")
+    print(json.dumps({k: summary[k] for k in shown}, indent=None))
+    print(f"wrote {out / 'summary.json'}")
+    return 0

@@ -1,0 +1,59 @@
+"""Session statistics, computed in one place from the per-step signals.
+
+``summary.json``, ``hri-sim inspect`` (from a recording), the study's rows and its
+figures all call :func:`summarize`, so a statistic is never computed two ways.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+#: Fields of a summary that depend on the wall clock, not on the seed.
+TIMING_FIELDS = ("mpc_solve_ms_median", "mpc_solve_ms_p99", "deadline_misses", "wall_s",
+                 "realtime_factor")
+
+
+@dataclass(frozen=True)
+class SessionSignals:
+    """Per control step k (K steps of dt seconds) and per MPC solve."""
+
+    dt: float
+    robot_gaze: np.ndarray          # (K,) commanded: the MPC's decision
+    human_gaze: np.ndarray          # (K,) the person's true gaze
+    eye_contact: np.ndarray         # (K,) fraction of the step's physics steps in eye contact
+    mutual_gaze: np.ndarray         # (K,) fraction in eye contact while the person looks
+    x: np.ndarray                   # (K, 2) connection, awkwardness after step k
+    u: np.ndarray                   # (K, 5) inputs used in step k
+    blinks: np.ndarray              # (K,) blinks started during step k
+    solve_ms: np.ndarray            # (S,) per solve
+    solver_failures: int = 0
+    deadline_misses: int = 0
+
+
+def _fraction(a: np.ndarray) -> float:
+    return float(np.mean(a)) if len(a) else 0.0
+
+
+def summarize(signals: SessionSignals) -> dict:
+    """The interaction statistics of one session (timing fields added by the caller)."""
+    s = signals
+    minutes = len(s.robot_gaze) * s.dt / 60.0
+    solve = np.asarray(s.solve_ms, dtype=float)
+    return {
+        "robot_gaze_commanded": _fraction(s.robot_gaze),
+        "robot_eye_contact_realised": _fraction(s.eye_contact),
+        "human_gaze": _fraction(s.human_gaze),
+        "mutual_gaze": _fraction(s.mutual_gaze),
+        "staring": _fraction(s.u[:, 3]) if len(s.u) else 0.0,
+        # u4: the model's own switch flag (step 0 counts a switch from the initial "away").
+        "switches_per_min": float(np.sum(s.u[:, 4]) / minutes) if minutes else 0.0,
+        "blinks_per_min": float(np.sum(s.blinks) / minutes) if minutes else 0.0,
+        "final_connection": float(s.x[-1, 0]) if len(s.x) else 0.0,
+        "final_awkwardness": float(s.x[-1, 1]) if len(s.x) else 0.0,
+        "mpc_solve_ms_median": float(np.median(solve)) if solve.size else 0.0,
+        "mpc_solve_ms_p99": float(np.percentile(solve, 99)) if solve.size else 0.0,
+        "solver_failures": int(s.solver_failures),
+        "deadline_misses": int(s.deadline_misses),
+    }

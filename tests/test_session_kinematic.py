@@ -1,0 +1,116 @@
+"""The closed loop without physics: determinism, the synthetic human, fallbacks, the CLI."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from controllers.eye_contact import initial_state, model_for
+from controllers.eye_contact.miqp import MIQPMPC
+from hri_sim.human import HumanTraits, SyntheticHuman
+from hri_sim.planning import Planner
+from hri_sim.session import SessionConfig, run_session
+from hri_sim.statistics import TIMING_FIELDS
+from tests.conftest import REPO
+
+
+def deterministic(summary: dict) -> dict:
+    return {k: v for k, v in summary.items() if k not in TIMING_FIELDS}
+
+
+@pytest.mark.parametrize("goal", ["connection", "awkward"])
+def test_same_seed_gives_the_identical_session(goal):
+    a = run_session(SessionConfig(goal=goal, seed=5, kinematic=True))
+    b = run_session(SessionConfig(goal=goal, seed=5, kinematic=True))
+    assert deterministic(a.summary()) == deterministic(b.summary())
+    np.testing.assert_array_equal(a.signals.robot_gaze, b.signals.robot_gaze)
+    np.testing.assert_array_equal(a.signals.x, b.signals.x)
+
+
+def test_different_seeds_give_different_sessions():
+    gazes = {run_session(SessionConfig(seed=s, kinematic=True)).signals.human_gaze.tobytes()
+             for s in range(4)}
+    assert len(gazes) == 4
+
+
+@pytest.mark.parametrize("rate", [0.1, 0.2, 0.5])
+def test_the_human_dwells_geometrically_with_mean_one_over_rate(rate):
+    dt = 1 / 3
+    human = SyntheticHuman(HumanTraits(gaze_switch_rate=rate), dt, np.random.default_rng(11))
+    gaze = np.array([human.step() for _ in range(200_000)])
+    switches = np.flatnonzero(np.diff(gaze))
+    dwell_s = np.diff(switches) * dt
+    assert np.mean(dwell_s) == pytest.approx(1 / rate, rel=0.10)
+    # Geometric: the dwell's standard deviation is sqrt(1-p)/p steps, close to its mean.
+    p = rate * dt
+    assert np.std(dwell_s / dt) == pytest.approx(np.sqrt(1 - p) / p, rel=0.10)
+
+
+def test_the_loop_applies_the_plant_exactly():
+    r = run_session(SessionConfig(seconds=20, seed=2, kinematic=True))
+    model = model_for("connection")
+    state = initial_state(model)
+    from controllers.eye_contact import plant_step
+    for k in range(len(r.signals.robot_gaze)):
+        state = plant_step(model, state, int(r.signals.robot_gaze[k]), int(r.perceived_gaze[k]))
+        assert state.x == tuple(r.signals.x[k])
+
+
+def test_the_connection_goal_reciprocates_and_the_awkward_goal_does_not():
+    conn = run_session(SessionConfig(goal="connection", seconds=300, seed=3, kinematic=True))
+    awk = run_session(SessionConfig(goal="awkward", seconds=300, seed=3, kinematic=True))
+    s_c, s_a = conn.summary(), awk.summary()
+    assert s_c["final_connection"] > s_a["final_connection"]
+    assert s_c["staring"] < 0.05 < 0.2 < s_a["staring"]
+    assert s_c["mutual_gaze"] > s_a["mutual_gaze"]
+
+
+def test_a_solver_that_times_out_is_replaced_and_counted():
+    model = model_for("connection")
+    planner = Planner(MIQPMPC(model, time_limit_s=1e-9), deadline_s=1 / 3)
+    state = initial_state(model)
+    decisions = [planner.plan(k, state) for k in range(0, 9, 3)]
+    assert planner.solver_failures == 3
+    assert [r.source for r in planner.records] == ["exact_fallback", "previous_plan", "exact_fallback"]
+    assert all(len(d) == 3 for d in decisions)
+
+
+def test_a_missed_deadline_is_replaced_and_counted():
+    model = model_for("connection")
+    planner = Planner(MIQPMPC(model), deadline_s=1e-6)
+    planner.plan(0, initial_state(model))
+    assert planner.deadline_misses == 1 and planner.records[0].source == "exact_fallback"
+
+
+def test_session_command_writes_a_summary(tmp_path):
+    out = tmp_path / "run"
+    run = subprocess.run([sys.executable, "-m", "hri_sim.cli", "session", "--kinematic",
+                          "--seconds", "30", "--seed", "1", "--out", str(out)],
+                         capture_output=True, text=True, cwd=REPO, timeout=300)
+    assert run.returncode == 0, run.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    for field in ("goal", "seed", "seconds", "physics_hz", "robot_gaze_commanded",
+                  "robot_eye_contact_realised", "human_gaze", "mutual_gaze", "staring",
+                  "switches_per_min", "blinks_per_min", "final_connection", "final_awkwardness",
+                  "mpc_solve_ms_median", "mpc_solve_ms_p99", "solver_failures", "deadline_misses",
+                  "wall_s", "realtime_factor"):
+        assert field in summary
+    assert list(out.iterdir()) == [out / "summary.json"]     # no temporary left behind
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--goal", "happy"], "invalid choice"),
+    (["--seconds", "0"], "positive"),
+    (["--seconds", "nan"], "positive"),
+    (["--physics-hz", "1000"], "whole multiple"),
+])
+def test_session_bad_input_is_one_line_and_writes_nothing(tmp_path, args, message):
+    out = tmp_path / "never"
+    run = subprocess.run([sys.executable, "-m", "hri_sim.cli", "session", "--kinematic",
+                          "--out", str(out), *args], capture_output=True, text=True, cwd=REPO,
+                         timeout=300)
+    assert run.returncode == 2
+    assert len(run.stderr.strip().splitlines()) == 1 and message in run.stderr
+    assert not out.exists()
