@@ -2,13 +2,19 @@
 
 from __future__ import annotations
 
-from hri_sim.commands.options import int_in
+from hri_sim.commands.options import int_in, positive_float
 
 
 def _bench_mpc(args) -> int:
     from hri_sim.bench import mpc
     mpc.run(states=args.states, seed=args.seed, goal=args.goal, solver=args.solver,
             miqp=not args.exact_only)
+    return 0
+
+
+def _bench_session(args) -> int:
+    from hri_sim.bench import session
+    session.run(seconds=args.seconds, runs=args.runs, kinematic=args.kinematic, goal=args.goal)
     return 0
 
 
@@ -26,3 +32,12 @@ def add_parser(sub) -> None:
     m.add_argument("--solver", default=None, help="CVXPY MIP solver (default: SCIP)")
     m.add_argument("--exact-only", action="store_true", help="skip the MIQP backend")
     m.set_defaults(run=_bench_mpc)
+
+    s = targets.add_parser("session", help="whole-session wall time and real-time factor")
+    s.add_argument("--seconds", type=positive_float, default=90.0,
+                   help="simulated seconds per session (default: %(default)s)")
+    s.add_argument("--runs", type=int_in(1, 1000), default=5, help="default: %(default)s")
+    s.add_argument("--goal", choices=("connection", "awkward"), default="connection",
+                   help="default: %(default)s")
+    s.add_argument("--kinematic", action="store_true", help="no physics")
+    s.set_defaults(run=_bench_session)
