@@ -11,12 +11,13 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
 
 from controllers.errors import InvalidInput
-from controllers.eye_contact import initial_state, make_mpc, model_for, plant_step
+from controllers.eye_contact import (EyeContactModel, goal_by_name, initial_state, make_mpc,
+                                     plant_step)
 from hri_sim.embodiment import Embodiment, KinematicBody, StepOutcome
 from hri_sim.human import HumanTraits, SyntheticHuman
 from hri_sim.perception import GazePerceiver, GroundTruth
@@ -42,6 +43,10 @@ class SessionConfig:
     eye_contact_tolerance_deg: float = 5.0
     eyelids: bool = True                # False: the paper's robot, whose lid motors burnt out
     deadline_s: float | None = None     # default: one control step
+    # Named variants of the model for sensitivity checks: constants replaced, e.g.
+    # (("gamma13", 1.0),), and "gamma14_scale" multiplying the goal's own switching
+    # gain, e.g. (("gamma14_scale", -1.0),) flips its sign.
+    model_changes: tuple[tuple[str, float], ...] = ()
 
     def __post_init__(self) -> None:
         model = self.model()            # validates goal and horizons
@@ -58,7 +63,15 @@ class SessionConfig:
                                f"{self.eye_contact_tolerance_deg!r}")
 
     def model(self):
-        return model_for(self.goal, horizon=self.horizon, control_horizon=self.control_horizon)
+        changes = dict(self.model_changes)
+        goal = goal_by_name(self.goal)
+        if "gamma14_scale" in changes:
+            goal = replace(goal, gamma14=goal.gamma14 * changes.pop("gamma14_scale"))
+        unknown = sorted(set(changes) - {f.name for f in fields(EyeContactModel)})
+        if unknown:
+            raise InvalidInput(f"model_changes: {unknown[0]} is not a model constant")
+        return EyeContactModel(goal=goal, horizon=self.horizon,
+                               control_horizon=self.control_horizon, **changes)
 
     @property
     def control_steps(self) -> int:
@@ -161,7 +174,3 @@ class _StepLog:
         self.blinks[k] = outcome.blinks_started
         self.x[k], self.u[k], self.d[k], self.z[k] = state.x, state.u, state.d, state.z
         self.outcomes.append(outcome)
-
-
-def config_dict(config: SessionConfig) -> dict:
-    return asdict(config)

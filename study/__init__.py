@@ -1,0 +1,1 @@
+"""Simulated participant studies: design, parallel resumable runs, statistics, figure, report."""

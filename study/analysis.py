@@ -1,0 +1,56 @@
+"""The study's statistics: per condition, and between the two conditions."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy import stats
+
+#: The measures compared between conditions (columns of participants.csv).
+MEASURES = ("robot_gaze_commanded", "robot_eye_contact_realised", "human_gaze", "mutual_gaze",
+            "staring", "switches_per_min", "final_connection", "final_awkwardness")
+
+
+def describe(values) -> dict:
+    """Mean, SD (n-1), and the 95 % confidence interval of the mean (Student t)."""
+    a = np.asarray(values, dtype=float)
+    n = a.size
+    mean = float(a.mean()) if n else math.nan
+    sd = float(a.std(ddof=1)) if n > 1 else math.nan
+    half = float(stats.t.ppf(0.975, n - 1) * sd / math.sqrt(n)) if n > 1 else math.nan
+    return {"n": n, "mean": mean, "sd": sd, "ci95": [mean - half, mean + half]}
+
+
+def compare(a, b) -> dict:
+    """Welch's t, Mann-Whitney U (two-sided) and Cohen's d (pooled SD) of a against b."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    welch = stats.ttest_ind(a, b, equal_var=False)
+    mwu = stats.mannwhitneyu(a, b, alternative="two-sided")
+    pooled = math.sqrt(((a.size - 1) * a.var(ddof=1) + (b.size - 1) * b.var(ddof=1))
+                       / (a.size + b.size - 2))
+    d = float((a.mean() - b.mean()) / pooled) if pooled > 0 else math.nan
+    return {"difference": float(a.mean() - b.mean()),
+            "welch_t": _finite(welch.statistic), "welch_df": _finite(getattr(welch, "df", math.nan)),
+            "welch_p": _finite(welch.pvalue),
+            "mann_whitney_u": _finite(mwu.statistic), "mann_whitney_p": _finite(mwu.pvalue),
+            "cohens_d": _finite(d)}
+
+
+def _finite(x) -> float | None:
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
+def analyse(rows: list[dict], conditions: tuple[str, ...]) -> dict:
+    """summary.json of a study: per condition and, for two conditions, between them."""
+    by = {c: [r for r in rows if r["condition"] == c] for c in conditions}
+    out = {"participants": len(rows),
+           "conditions": {c: {m: describe([r[m] for r in by[c]]) for m in MEASURES}
+                          for c in conditions}}
+    if len(conditions) == 2:
+        first, second = conditions
+        out["between"] = {"contrast": f"{first} - {second}",
+                          **{m: compare([r[m] for r in by[first]], [r[m] for r in by[second]])
+                             for m in MEASURES}}
+    return out

@@ -1,0 +1,90 @@
+"""The study design: who takes part, in which condition, with which traits.
+
+Between subjects, balanced (the same number per condition) and randomised (a
+seeded permutation assigns conditions). Each synthetic participant draws:
+
+- a gaze switch rate, log-normal around the paper's 0.2 switches/s: median 0.2,
+  log-sd 0.35 (so the middle 95 % lie within 0.10..0.40 /s), clipped to 0.05..0.8;
+- a session length uniform in the requested range (the paper: 60-90 s of
+  describing one's week), rounded to 0.1 s;
+- its own session seed.
+
+Everything comes from the one study seed, so the same seed is the same study.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from controllers.errors import InvalidInput
+from controllers.eye_contact.model import GOALS
+
+RATE_MEDIAN = 0.2          # the paper's artificial human: 20 % per second
+RATE_LOG_SD = 0.35
+RATE_CLIP = (0.05, 0.8)
+
+
+@dataclass(frozen=True)
+class StudyDesign:
+    participants: int = 48
+    conditions: tuple[str, ...] = ("connection", "awkward")
+    seconds: tuple[float, float] = (60.0, 90.0)
+    seed: int = 0
+    kinematic: bool = False
+
+    def __post_init__(self) -> None:
+        if not self.conditions:
+            raise InvalidInput("conditions: expected at least one")
+        for c in self.conditions:
+            if c not in GOALS:
+                raise InvalidInput(f"conditions: unknown condition {c!r} (expected {', '.join(GOALS)})")
+        if len(set(self.conditions)) != len(self.conditions):
+            raise InvalidInput("conditions: a condition is listed twice")
+        if self.participants < 2:
+            raise InvalidInput(f"participants: expected at least 2, got {self.participants}")
+        if self.participants % len(self.conditions):
+            raise InvalidInput(f"participants: {self.participants} cannot be balanced over "
+                               f"{len(self.conditions)} conditions")
+        low, high = self.seconds
+        if not (np.isfinite(low) and np.isfinite(high) and 0 < low <= high):
+            raise InvalidInput(f"seconds: expected a range 0 < LOW <= HIGH, got {low:g}-{high:g}")
+
+    def fingerprint(self) -> str:
+        """Identifies the study's results: a different design is a different study."""
+        text = json.dumps(asdict(self), sort_keys=True)
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+@dataclass(frozen=True)
+class Participant:
+    id: str
+    index: int
+    condition: str
+    gaze_switch_rate: float
+    seconds: float
+    seed: int
+
+
+def participants(design: StudyDesign) -> list[Participant]:
+    """The participants in id order, with their conditions and traits."""
+    root = np.random.SeedSequence(design.seed)
+    assign_seq, traits_seq, seeds_seq = root.spawn(3)
+    per_condition = design.participants // len(design.conditions)
+    conditions = np.repeat(np.arange(len(design.conditions)), per_condition)
+    conditions = np.random.default_rng(assign_seq).permutation(conditions)
+    rng = np.random.default_rng(traits_seq)
+    rates = np.clip(RATE_MEDIAN * np.exp(RATE_LOG_SD * rng.standard_normal(design.participants)),
+                    *RATE_CLIP)
+    low, high = design.seconds
+    seconds = np.round(rng.uniform(low, high, design.participants), 1)
+    session_seeds = [int(s.generate_state(1)[0]) for s in seeds_seq.spawn(design.participants)]
+    width = max(3, len(str(design.participants)))
+    return [Participant(id=f"P{i + 1:0{width}d}", index=i,
+                        condition=design.conditions[conditions[i]],
+                        gaze_switch_rate=float(rates[i]), seconds=float(seconds[i]),
+                        seed=session_seeds[i])
+            for i in range(design.participants)]

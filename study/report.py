@@ -1,0 +1,81 @@
+"""report.md: what the study found, in plain words, next to the paper's numbers."""
+
+from __future__ import annotations
+
+from study.design import StudyDesign
+
+# The paper's human study (48 participants, a real head): the robot made eye contact
+# about 75 % of the time under "connection" and about 50 % under "awkward".
+PAPER_ROBOT_GAZE = {"connection": 0.75, "awkward": 0.50}
+
+
+def _pct(x: float) -> str:
+    return f"{100 * x:.1f} %"
+
+
+def _p(p: float | None) -> str:
+    if p is None:
+        return "p undefined"
+    return "p < 0.001" if p < 0.001 else f"p = {p:.3f}"
+
+
+def study_report(design: StudyDesign, summary: dict) -> str:
+    mode = "kinematic (no physics: the decision is the gaze)" if design.kinematic else \
+        "physics (MuJoCo head, PD control, eye contact measured geometrically)"
+    per = summary["conditions"]
+    lines = [
+        "# Simulated eye-contact study",
+        "",
+        f"{design.participants} synthetic participants, between subjects, "
+        f"{design.participants // len(design.conditions)} per condition "
+        f"({', '.join(design.conditions)}), sessions of {design.seconds[0]:g}-{design.seconds[1]:g} s, "
+        f"study seed {design.seed}, {mode}.",
+        "",
+        "## What the robot did",
+        "",
+        "| condition | robot eye contact (realised) | commanded | person looks | mutual gaze | staring | switches/min |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for c in design.conditions:
+        s = per[c]
+        ci = s["robot_eye_contact_realised"]["ci95"]
+        lines.append(
+            f"| {c} | {_pct(s['robot_eye_contact_realised']['mean'])} "
+            f"(95 % CI {_pct(ci[0])}-{_pct(ci[1])}) | {_pct(s['robot_gaze_commanded']['mean'])} | "
+            f"{_pct(s['human_gaze']['mean'])} | {_pct(s['mutual_gaze']['mean'])} | "
+            f"{_pct(s['staring']['mean'])} | {s['switches_per_min']['mean']:.1f} |")
+    lines.append("")
+    if "between" in summary and set(design.conditions) == {"connection", "awkward"}:
+        b = summary["between"]
+        sign = 1 if design.conditions[0] == "connection" else -1
+        contact = b["robot_eye_contact_realised"]
+        diff = sign * contact["difference"]
+        paper_diff = PAPER_ROBOT_GAZE["connection"] - PAPER_ROBOT_GAZE["awkward"]
+        more = "more" if diff > 0 else "less"
+        lines += [
+            "## Connection against awkward",
+            "",
+            f"Told to maximise connection, the robot made {100 * abs(diff):.1f} percentage points "
+            f"{more} eye contact than when told to maximise awkwardness "
+            f"(Welch's t = {sign * (contact['welch_t'] or 0):.2f}, {_p(contact['welch_p'])}; "
+            f"Mann-Whitney {_p(contact['mann_whitney_p'])}; Cohen's d = "
+            f"{sign * (contact['cohens_d'] or 0):.2f}).",
+            "",
+            f"The paper's human study found about {_pct(PAPER_ROBOT_GAZE['connection'])} against "
+            f"{_pct(PAPER_ROBOT_GAZE['awkward'])}, {100 * paper_diff:+.0f} points. Those numbers "
+            "came from real people and a real head; here the person is a synthetic one whose "
+            "gaze switches geometrically, so the levels differ. The model is not tuned to "
+            "match them.",
+            "",
+            f"Connection at the end of a session: {per['connection']['final_connection']['mean']:.1f} "
+            f"under connection, {per['awkward']['final_connection']['mean']:.1f} under awkward "
+            f"(difference {_p(b['final_connection']['welch_p'])}). Awkwardness at the end: "
+            f"{per['connection']['final_awkwardness']['mean']:.1f} against "
+            f"{per['awkward']['final_awkwardness']['mean']:.1f}. The awkward robot stares "
+            f"{_pct(per['awkward']['staring']['mean'])} of the time, the connecting one "
+            f"{_pct(per['connection']['staring']['mean'])}.",
+            "",
+        ]
+    lines += ["Files: `participants.csv` (one row per participant), `summary.json` (these "
+              "statistics with SDs, CIs and tests), `gaze.png` (the figure).", ""]
+    return "\n".join(lines)

@@ -1,0 +1,138 @@
+"""Running a study's sessions: in parallel, resumable, the same results on any engine.
+
+Each participant's result is written atomically to ``DIR/participants/<id>.json``
+as it finishes; a re-run of the same study skips the participants already there.
+``DIR/study.json`` names the design, so results of a different study are never
+mixed in.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import sys
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import asdict
+from pathlib import Path
+
+from hri_sim.atomic import ensure_output_dir, write_json
+from hri_sim.errors import UserError
+from study.design import Participant, StudyDesign, participants
+
+ENGINES = ("local", "ray")
+
+
+def run_participant(participant: dict, kinematic: bool,
+                    model_changes: tuple[tuple[str, float], ...] = ()) -> dict:
+    """One participant's session; returns its row (traits and every summary statistic)."""
+    from hri_sim.human import HumanTraits
+    from hri_sim.session import SessionConfig, run_session
+    config = SessionConfig(goal=participant["condition"], seconds=participant["seconds"],
+                           seed=participant["seed"], kinematic=kinematic,
+                           human=HumanTraits(gaze_switch_rate=participant["gaze_switch_rate"]),
+                           model_changes=model_changes)
+    summary = run_session(config).summary()
+    # The condition is the session's goal; the trait is in human_gaze_switch_rate.
+    return {"participant": participant["id"], "condition": summary.pop("goal"), **summary}
+
+
+def prepare_output(out: Path, design: StudyDesign, overwrite: bool) -> Path:
+    """The output folder for this study; refuses one that holds another study's results."""
+    out = ensure_output_dir(out)
+    marker = out / "study.json"
+    # Through JSON, so that it compares equal to what a previous run wrote (tuples -> lists).
+    wanted = json.loads(json.dumps({"fingerprint": design.fingerprint(), "design": asdict(design)}))
+    if marker.exists():
+        try:
+            existing = json.loads(marker.read_text())
+        except (OSError, ValueError):
+            existing = None
+        if existing != wanted:
+            if not overwrite:
+                raise UserError(f"--out {out}: holds the results of a different study "
+                                f"(use --overwrite to replace them)")
+            shutil.rmtree(out / "participants", ignore_errors=True)
+    elif (out / "participants").exists() and not overwrite:
+        raise UserError(f"--out {out}: holds participant results of an unknown study "
+                        f"(use --overwrite to replace them)")
+    (out / "participants").mkdir(exist_ok=True)
+    write_json(marker, wanted)
+    return out
+
+
+def _done(out: Path, p: Participant) -> dict | None:
+    path = out / "participants" / f"{p.id}.json"
+    if not path.exists():
+        return None
+    try:
+        row = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None                       # unreadable: run it again
+    return row if row.get("participant") == p.id else None
+
+
+def run_study(design: StudyDesign, out: Path, workers: int | None = None, engine: str = "local",
+              progress: bool = True) -> list[dict]:
+    """Run every participant not yet finished; returns all rows in participant order."""
+    if engine not in ENGINES:
+        raise UserError(f"engine: expected one of {', '.join(ENGINES)}, got {engine!r}")
+    people = participants(design)
+    rows = {p.id: row for p in people if (row := _done(out, p)) is not None}
+    todo = [p for p in people if p.id not in rows]
+    bar = _progress(len(people), len(rows), enabled=progress)
+
+    def finished(row: dict) -> None:
+        write_json(out / "participants" / f"{row['participant']}.json", row)
+        rows[row["participant"]] = row
+        bar.update(1)
+
+    if todo:
+        if engine == "ray":
+            _run_on_ray(todo, design.kinematic, finished)
+        elif (workers or 1) == 1:
+            for p in todo:
+                finished(run_participant(asdict(p), design.kinematic))
+        else:
+            with ProcessPoolExecutor(max_workers=workers) as pool:
+                futures = [pool.submit(run_participant, asdict(p), design.kinematic) for p in todo]
+                for future in as_completed(futures):
+                    finished(future.result())
+    bar.close()
+    return [rows[p.id] for p in people]
+
+
+def _run_on_ray(todo: list[Participant], kinematic: bool, finished) -> None:
+    try:
+        import ray
+    except ImportError:
+        raise UserError("--engine ray: Ray is not installed (pip install 'hri-sim[ray]')") from None
+    if not ray.is_initialized():
+        ray.init(address=os.environ.get("RAY_ADDRESS"), log_to_driver=False,
+                 include_dashboard=False)
+    remote = ray.remote(run_participant)
+    pending = [remote.remote(asdict(p), kinematic) for p in todo]
+    while pending:
+        ready, pending = ray.wait(pending, num_returns=1)
+        finished(ray.get(ready[0]))
+
+
+def default_workers() -> int:
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+
+
+class _progress:
+    """Participants done and time left, on stderr (tqdm)."""
+
+    def __init__(self, total: int, done: int, enabled: bool):
+        from tqdm import tqdm
+        self._bar = tqdm(total=total, initial=done, unit="participant", file=sys.stderr,
+                         disable=not enabled, dynamic_ncols=True, smoothing=0.1,
+                         bar_format="{l_bar}{bar}| {n_fmt}/{total_fmt} participants "
+                                    "[{elapsed}<{remaining}]")
+
+    def update(self, n: int) -> None:
+        self._bar.update(n)
+
+    def close(self) -> None:
+        self._bar.close()

@@ -1,0 +1,148 @@
+"""Simulated participant studies: design, engines, resumption, outputs, bad input."""
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import asdict
+
+import numpy as np
+import pytest
+
+from controllers.errors import InvalidInput
+from hri_sim.statistics import TIMING_FIELDS
+from study.bands import band_failures, small_study
+from study.design import RATE_CLIP, StudyDesign, participants
+from study.runner import prepare_output, run_study
+from tests.conftest import REPO
+
+
+def deterministic_rows(rows):
+    return [{k: v for k, v in r.items() if k not in TIMING_FIELDS} for r in rows]
+
+
+def hri_sim(*args, timeout=600):
+    return subprocess.run([sys.executable, "-m", "hri_sim.cli", *args], capture_output=True,
+                          text=True, cwd=REPO, timeout=timeout)
+
+
+def test_design_is_balanced_randomised_and_seeded():
+    design = StudyDesign(participants=48, seed=3)
+    people = participants(design)
+    conditions = [p.condition for p in people]
+    assert conditions.count("connection") == conditions.count("awkward") == 24
+    assert conditions != sorted(conditions)                          # not blocked
+    assert [asdict(p) for p in people] == [asdict(p) for p in participants(design)]
+    assert people != participants(StudyDesign(participants=48, seed=4))
+    assert all(60.0 <= p.seconds <= 90.0 for p in people)
+    assert len({p.seed for p in people}) == 48
+
+
+def test_participant_traits_follow_the_documented_distribution():
+    people = participants(StudyDesign(participants=4000, seed=1))
+    rates = np.array([p.gaze_switch_rate for p in people])
+    assert np.median(rates) == pytest.approx(0.2, rel=0.05)
+    assert RATE_CLIP[0] <= rates.min() and rates.max() <= RATE_CLIP[1]
+    seconds = np.array([p.seconds for p in people])
+    assert seconds.mean() == pytest.approx(75.0, abs=1.0)
+
+
+@pytest.mark.parametrize("kwargs, field", [
+    (dict(participants=1), "participants"), (dict(participants=7), "balanced"),
+    (dict(conditions=("connection", "happy")), "unknown condition"),
+    (dict(conditions=("connection", "connection")), "twice"),
+    (dict(seconds=(90.0, 60.0)), "seconds"), (dict(seconds=(0.0, 60.0)), "seconds"),
+])
+def test_bad_designs_are_refused(kwargs, field):
+    with pytest.raises(InvalidInput, match=field):
+        StudyDesign(**kwargs)
+
+
+def test_results_are_the_same_whatever_the_worker_count(tmp_path):
+    design = StudyDesign(participants=8, seed=2, kinematic=True, seconds=(20.0, 30.0))
+    one = run_study(design, prepare_output(tmp_path / "one", design, False), workers=1, progress=False)
+    two = run_study(design, prepare_output(tmp_path / "two", design, False), workers=2, progress=False)
+    assert deterministic_rows(one) == deterministic_rows(two)
+
+
+def test_a_killed_study_resumes_to_exactly_the_uninterrupted_results(tmp_path):
+    args = ["study", "--participants", "160", "--seconds", "60-90", "--seed", "5", "--kinematic",
+            "--workers", "1", "--quiet"]
+    whole = hri_sim(*args, "--out", str(tmp_path / "whole"))
+    assert whole.returncode == 0, whole.stderr
+
+    out = tmp_path / "killed"
+    proc = subprocess.Popen([sys.executable, "-m", "hri_sim.cli", *args, "--out", str(out)],
+                            cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline:
+        done = list((out / "participants").glob("P*.json")) if (out / "participants").exists() else []
+        if len(done) >= 20:
+            break
+        time.sleep(0.02)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    finished_before = len(list((out / "participants").glob("P*.json")))
+    assert 20 <= finished_before < 160, "the study was not killed midway"
+    assert not (out / "participants.csv").exists()
+
+    resumed = hri_sim(*args, "--out", str(out))
+    assert resumed.returncode == 0, resumed.stderr
+
+    def table(folder):
+        with open(folder / "participants.csv") as f:
+            return deterministic_rows(list(csv.DictReader(f)))
+    assert table(out) == table(tmp_path / "whole")
+
+
+def test_study_writes_its_four_outputs_and_refuses_another_studys_folder(tmp_path):
+    out = tmp_path / "study"
+    run = hri_sim("study", "--participants", "6", "--seconds", "20-30", "--kinematic", "--quiet",
+                  "--workers", "1", "--out", str(out))
+    assert run.returncode == 0, run.stderr
+    assert sorted(p.name for p in out.iterdir()) == [
+        "gaze.png", "participants", "participants.csv", "report.md", "study.json", "summary.json"]
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["conditions"]["connection"]["robot_gaze_commanded"]["n"] == 3
+    assert "welch_p" in summary["between"]["robot_eye_contact_realised"]
+    assert (out / "gaze.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "percentage points" in (out / "report.md").read_text()
+
+    other = hri_sim("study", "--participants", "6", "--seconds", "20-30", "--seed", "9",
+                    "--kinematic", "--quiet", "--out", str(out))
+    assert other.returncode == 2 and "different study" in other.stderr
+    assert json.loads((out / "summary.json").read_text()) == summary        # nothing lost
+    replaced = hri_sim("study", "--participants", "6", "--seconds", "20-30", "--seed", "9",
+                       "--kinematic", "--quiet", "--out", str(out), "--overwrite")
+    assert replaced.returncode == 0, replaced.stderr
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--participants", "1"], "expected 2.."), (["--participants", "7"], "balanced"),
+    (["--conditions", "connection,happy"], "unknown condition"),
+    (["--seconds", "90-60"], "LOW <= HIGH"), (["--seconds", "abc"], "LOW-HIGH"),
+    (["--engine", "spark"], "invalid choice"),
+])
+def test_study_bad_input_is_one_line(tmp_path, args, message):
+    run = hri_sim("study", "--kinematic", "--quiet", "--out", str(tmp_path / "s"), *args)
+    assert run.returncode == 2
+    assert len(run.stderr.strip().splitlines()) == 1 and message in run.stderr
+    assert not (tmp_path / "s").exists()
+
+
+def test_kinematic_gaze_statistics_stay_in_their_bands():
+    assert band_failures(small_study(seed=0, kinematic=True)) == []
+
+
+@pytest.mark.parametrize("changes", [
+    (("gamma14_scale", -1.0),),        # switching rewarded where it should cost, and back
+    (("gamma13", 1.0),),               # staring half as awkward
+    (("tau_connection", 40.0),),       # connection decays slower
+    (("gamma12", 2.0),),               # unreciprocated gaze twice as awkward
+], ids=lambda c: f"{c[0][0]}={c[0][1]}")
+def test_a_broken_model_leaves_the_bands(changes):
+    assert band_failures(small_study(seed=0, kinematic=True, model_changes=changes)) != []
