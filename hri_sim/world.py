@@ -1,0 +1,318 @@
+"""The world: mjcf/scene.xml in MuJoCo, PD-driven joints, and named read-outs.
+
+``World`` loads the scene, builds the actuated joints' index arrays once, and
+steps the physics with ``controllers.pd`` every physics step (``step``). Targets
+are a plain array (``targets``) addressed by the index constants below; the
+read-outs (eye positions, gaze directions, realised eye contact, ...) do name
+look-ups and are meant for once per control step, not the physics loop.
+
+Timing, measured on the 2-core development machine (scene as committed; see
+tests/test_mjcf_scene.py for the claims that are tested):
+  - 500 Hz (default): mj_step ~5 us/step; PD + step ~12 us/step, so a 90 s
+    session's 45,000 physics steps take ~0.55 s;
+  - 1 kHz works as well (twice the cost) and changes the step response little.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Mapping, Sequence
+
+import numpy as np
+
+import mujoco
+
+from controllers.gaze import HeadGeometry
+from controllers.pd import DEFAULT_KIND_GAINS, Coupling, KindGains, PDController, kind_gains
+from hri_sim.errors import UserError
+
+SCENE_PATH = Path(__file__).resolve().parent.parent / "mjcf" / "scene.xml"
+
+# The actuated joints, in the order of the PD vectors (and of the scene's actuators).
+JOINTS: tuple[str, ...] = (
+    "neck_pan", "neck_tilt",
+    "left_eye_pan", "left_eye_tilt", "right_eye_pan", "right_eye_tilt",
+    "left_upper_lid", "right_upper_lid",
+    "human_neck_pan", "human_neck_tilt",
+)
+KIND: dict[str, str] = {
+    "neck_pan": "neck_pan", "neck_tilt": "neck_tilt",
+    "left_eye_pan": "eye_pan", "right_eye_pan": "eye_pan",
+    "left_eye_tilt": "eye_tilt", "right_eye_tilt": "eye_tilt",
+    "left_upper_lid": "eyelid", "right_upper_lid": "eyelid",
+    "human_neck_pan": "human_neck_pan", "human_neck_tilt": "human_neck_tilt",
+}
+# Positions in the PD vectors (targets, q, torques).
+NECK = np.array([0, 1])                 # neck_pan, neck_tilt
+EYES = np.array([[2, 3], [4, 5]])       # (left, right) x (pan, tilt)
+LIDS = np.array([6, 7])                 # left, right upper lid
+HUMAN_NECK = np.array([8, 9])           # human_neck_pan, human_neck_tilt
+EYE_NAMES = ("left", "right")
+
+DEFAULT_PHYSICS_DT = 0.002
+DEFAULT_EYE_CONTACT_DEG = 5.0  # the "cone of gaze" people accept as eye contact is
+#                                about +-4-5 deg at 1 m (Gamer & Hecht 2007)
+
+
+def load_model(path: Path | str | None = None) -> mujoco.MjModel:
+    """The compiled scene, or a UserError that says which file and what is wrong."""
+    path = Path(path) if path is not None else SCENE_PATH
+    if not path.is_file():
+        raise UserError(f"MJCF scene {path}: no such file (expected the repository's "
+                        f"mjcf/scene.xml or a path to a scene file)")
+    try:
+        return mujoco.MjModel.from_xml_path(str(path))
+    except ValueError as exc:  # MuJoCo reports XML and compile errors as ValueError
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else "unknown error"
+        raise UserError(f"MJCF scene {path}: cannot be loaded: {first}") from exc
+
+
+def _span(idx: np.ndarray) -> slice | np.ndarray:
+    """A slice when idx is a contiguous ascending range (so reads are views), else idx."""
+    if idx.size and np.array_equal(idx, np.arange(idx[0], idx[0] + idx.size)):
+        return slice(int(idx[0]), int(idx[0]) + idx.size)
+    return idx
+
+
+class World:
+    """The MuJoCo scene with PD joint control and named read-outs."""
+
+    def __init__(self, path: Path | str | None = None, *, physics_dt: float = DEFAULT_PHYSICS_DT,
+                 gains: Mapping[str, KindGains] = DEFAULT_KIND_GAINS, vor: bool = True,
+                 lid_follow_gain: float = 1.0, keyframe: str | None = "home"):
+        """
+        physics_dt: the physics timestep (s); the PD runs every step;
+        gains: closed-loop bandwidth per joint kind (controllers.pd);
+        vor: eyes hold the gaze while the neck moves (eye targets corrected every
+            step by the neck's tracking error);
+        lid_follow_gain: upper lids follow their eye's tilt every step (0 = off; use
+            0 with Eyelids(enabled=False), the condition with the lid motors lost);
+        keyframe: the keyframe to start from (None: the model's qpos0).
+        """
+        if not 0.0 < physics_dt <= 0.01:
+            raise UserError(f"physics_dt: expected 0 < dt <= 0.01 s, found {physics_dt}")
+        self.model = load_model(path)
+        self.model.opt.timestep = physics_dt
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+
+        self.joint_names = JOINTS
+        self.kinds = tuple(KIND[j] for j in JOINTS)
+        try:
+            jnt = np.array([m.joint(j).id for j in JOINTS])
+            act = np.array([m.actuator(f"{j}_motor").id for j in JOINTS])
+        except KeyError as exc:
+            raise UserError(f"MJCF scene: a joint or motor is missing ({exc}); expected "
+                            f"joints {list(JOINTS)}, each with a <joint>_motor") from exc
+        if np.any(m.jnt_type[jnt] != mujoco.mjtJoint.mjJNT_HINGE):
+            raise UserError("MJCF scene: every actuated joint must be a hinge")
+        if np.any(m.actuator_trnid[act, 0] != jnt):
+            raise UserError("MJCF scene: each <joint>_motor must drive its own joint")
+        self.qpos_idx = m.jnt_qposadr[jnt].copy()
+        self.dof_idx = m.jnt_dofadr[jnt].copy()
+        self.ctrl_idx = act
+        self._q = _span(self.qpos_idx)
+        self._qd = _span(self.dof_idx)
+        self._u = _span(self.ctrl_idx)
+        self.joint_range = m.jnt_range[jnt].copy()
+
+        self.targets = np.zeros(len(JOINTS))
+        self.torque = np.zeros(len(JOINTS))
+        self._vor = vor
+        self._lid_follow_gain = float(lid_follow_gain)
+        self._gains = gains
+        self.reset(keyframe)
+
+    # -- set-up ------------------------------------------------------------------
+
+    def reset(self, keyframe: str | None = "home") -> None:
+        """Back to a keyframe (or qpos0), targets = that pose, PD rebuilt for it."""
+        m, d = self.model, self.data
+        if keyframe is None:
+            mujoco.mj_resetData(m, d)
+        else:
+            try:
+                key = m.key(keyframe).id
+            except KeyError as exc:
+                raise UserError(f"keyframe {keyframe!r}: not in the scene") from exc
+            mujoco.mj_resetDataKeyframe(m, d, key)
+        mujoco.mj_forward(m, d)
+        self.targets[:] = d.qpos[self.qpos_idx]
+        self.pd = self._build_pd()
+
+    def _build_pd(self) -> PDController:
+        m, d = self.model, self.data
+        full = np.zeros((m.nv, m.nv))
+        mujoco.mj_fullM(m, d, full)
+        inertia = full[self.dof_idx, self.dof_idx]  # includes armature
+        kp, kd = kind_gains(self.kinds, inertia, self._gains)
+        lo = m.actuator_ctrlrange[self.ctrl_idx, 0]
+        hi = m.actuator_ctrlrange[self.ctrl_idx, 1]
+        couplings: list[Coupling] = []
+        if self._vor:
+            for eye in EYES:
+                couplings += [Coupling(int(eye[0]), int(NECK[0])),
+                              Coupling(int(eye[1]), int(NECK[1]))]
+        if self._lid_follow_gain:
+            # Lid target = -gain * eye tilt: the lid's error gains gain * the eye's.
+            for lid, eye in zip(LIDS, EYES):
+                couplings.append(Coupling(int(lid), int(eye[1]), self._lid_follow_gain))
+        return PDController(kp, kd, lo, hi, couplings)
+
+    def index(self, joint: str) -> int:
+        """Position of an actuated joint in the PD vectors."""
+        try:
+            return JOINTS.index(joint)
+        except ValueError as exc:
+            raise UserError(f"joint {joint!r}: not actuated; expected one of {list(JOINTS)}") from exc
+
+    def set_targets(self, **angles: float) -> None:
+        """Set joint targets by name (rad), e.g. set_targets(neck_pan=0.3)."""
+        for name, value in angles.items():
+            self.targets[self.index(name)] = value
+
+    # -- physics -----------------------------------------------------------------
+
+    @property
+    def time(self) -> float:
+        return float(self.data.time)
+
+    @property
+    def physics_dt(self) -> float:
+        return float(self.model.opt.timestep)
+
+    def step(self, n: int = 1, lid_targets: np.ndarray | None = None) -> None:
+        """Advance n physics steps with the PD every step.
+
+        lid_targets: optional (n, 2) upper-lid targets, one row per physics step
+        (from controllers.eyelids.Eyelids.targets); otherwise targets stay fixed.
+        """
+        m, d = self.model, self.data
+        qpos, qvel, qfrc_bias, ctrl = d.qpos, d.qvel, d.qfrc_bias, d.ctrl
+        qs, qds, us = self._q, self._qd, self._u
+        contiguous = all(isinstance(s, slice) for s in (qs, qds, us))
+        if lid_targets is not None:
+            lid_targets = np.asarray(lid_targets, dtype=float)
+            if lid_targets.shape != (n, LIDS.size):
+                raise UserError(f"lid_targets: expected shape ({n}, {LIDS.size}), "
+                                f"found {lid_targets.shape}")
+        torque = self.pd.torque
+        target, tau = self.targets, self.torque
+        step1, step2 = mujoco.mj_step1, mujoco.mj_step2
+        if contiguous:
+            q, qd, bias, u = qpos[qs], qvel[qds], qfrc_bias[qds], ctrl[us]  # views
+            if lid_targets is None:
+                for _ in range(n):
+                    step1(m, d)  # positions and velocities: fresh qfrc_bias
+                    torque(q, qd, target, bias, u)
+                    step2(m, d)
+            else:
+                lid = target[LIDS[0]:LIDS[-1] + 1]
+                for k in range(n):
+                    step1(m, d)
+                    lid[:] = lid_targets[k]
+                    torque(q, qd, target, bias, u)
+                    step2(m, d)
+            tau[:] = u
+        else:  # general layout: gather and scatter through the index arrays
+            for k in range(n):
+                step1(m, d)
+                if lid_targets is not None:
+                    target[LIDS] = lid_targets[k]
+                torque(qpos[self.qpos_idx], qvel[self.dof_idx], target,
+                       qfrc_bias[self.dof_idx], tau)
+                ctrl[self.ctrl_idx] = tau
+
+    # -- read-outs (name look-ups: once per control step, not per physics step) ---
+
+    def q(self) -> np.ndarray:
+        """Actuated joint positions (a copy), in JOINTS order."""
+        return self.data.qpos[self.qpos_idx].copy()
+
+    def qdot(self) -> np.ndarray:
+        return self.data.qvel[self.dof_idx].copy()
+
+    def eye_position(self, eye: str) -> np.ndarray:
+        """World position of an eye centre ('left' or 'right')."""
+        return self.data.site(f"{_eye(eye)}_eye_center").xpos.copy()
+
+    def eyes_midpoint(self) -> np.ndarray:
+        return 0.5 * (self.eye_position("left") + self.eye_position("right"))
+
+    def gaze_direction(self, eye: str) -> np.ndarray:
+        """Unit forward axis of an eye camera in the world (a camera looks along its -z)."""
+        return -self.data.cam(f"{_eye(eye)}_eye").xmat.reshape(3, 3)[:, 2].copy()
+
+    def human_eye_position(self) -> np.ndarray:
+        """World position of the point between the mannequin's eyes."""
+        return self.data.site("human_eyes").xpos.copy()
+
+    def human_gaze_direction(self) -> np.ndarray:
+        """Unit forward axis of the mannequin's view (its face direction)."""
+        return -self.data.cam("human_view").xmat.reshape(3, 3)[:, 2].copy()
+
+    def head_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """Robot head (neck_tilt_link) position and 3x3 rotation in the world."""
+        body = self.data.body("neck_tilt_link")
+        return body.xpos.copy(), body.xmat.reshape(3, 3).copy()
+
+    def eye_contact_angles(self) -> np.ndarray:
+        """(2,) angle (rad) between each eye camera's axis and the direction to the human's eyes."""
+        target = self.human_eye_position()
+        out = np.empty(2)
+        for i, eye in enumerate(EYE_NAMES):
+            to_human = target - self.data.cam(f"{eye}_eye").xpos
+            out[i] = _angle(self.gaze_direction(eye), to_human)
+        return out
+
+    def eye_contact(self, threshold_deg: float = DEFAULT_EYE_CONTACT_DEG) -> bool:
+        """Realised eye contact: both eye cameras within threshold of the human's eyes."""
+        return bool(np.all(self.eye_contact_angles() <= np.radians(threshold_deg)))
+
+    def human_looks_at_robot(self, threshold_deg: float = DEFAULT_EYE_CONTACT_DEG) -> bool:
+        """Whether the mannequin's face points at the robot's eyes, within threshold."""
+        to_robot = self.eyes_midpoint() - self.data.cam("human_view").xpos
+        return bool(_angle(self.human_gaze_direction(), to_robot) <= np.radians(threshold_deg))
+
+    def head_geometry(self) -> HeadGeometry:
+        """The robot head's kinematic description for controllers.gaze."""
+        m = self.model
+        base = self.data.body("torso")
+        return HeadGeometry(
+            base_pos=base.xpos.copy(), base_rot=base.xmat.reshape(3, 3).copy(),
+            pan_origin=m.body("neck_pan_link").pos.copy(),
+            tilt_offset=m.body("neck_tilt_link").pos.copy(),
+            eye_offsets=np.stack([m.body(f"{e}_eye_pan_link").pos for e in EYE_NAMES]),
+            neck_range=self.joint_range[NECK].copy(),
+            eye_range=self.joint_range[EYES[0]].copy(),
+        )
+
+    def human_head_geometry(self) -> HeadGeometry:
+        """The mannequin's head for controllers.gaze (one 'eye': the point between its eyes)."""
+        m = self.model
+        base = self.data.body("human")
+        eyes_local = m.site("human_eyes").pos.copy()  # in human_neck_tilt_link
+        return HeadGeometry(
+            base_pos=base.xpos.copy(), base_rot=base.xmat.reshape(3, 3).copy(),
+            pan_origin=m.body("human_neck_pan_link").pos.copy(),
+            tilt_offset=m.body("human_neck_tilt_link").pos.copy(),
+            eye_offsets=eyes_local[None, :],
+            neck_range=self.joint_range[HUMAN_NECK].copy(),
+        )
+
+    def warnings(self) -> dict[str, int]:
+        """MuJoCo warnings raised so far, by name (empty when there were none)."""
+        return {mujoco.mjtWarning(i).name: int(w.number)
+                for i, w in enumerate(self.data.warning) if w.number}
+
+
+def _eye(eye: str) -> str:
+    if eye not in EYE_NAMES:
+        raise UserError(f"eye {eye!r}: expected 'left' or 'right'")
+    return eye
+
+
+def _angle(a: np.ndarray, b: np.ndarray) -> float:
+    """Angle between two vectors (rad)."""
+    cos = np.dot(a, b) / (np.linalg.norm(a) * np.linalg.norm(b))
+    return float(np.arccos(np.clip(cos, -1.0, 1.0)))

@@ -1,0 +1,112 @@
+"""Write the eyelid meshes (upper_lid.obj, lower_lid.obj) beside this file.
+
+Each lid is a thin spherical shell segment centred on the eye centre (the lid's
+hinge), x forward, z up: an outer and an inner surface joined by a rim, so the
+solid is closed (MuJoCo computes its volume and inertia) and it is visible from
+inside as well as from outside (the eye camera sits at the eye centre).
+
+    python mjcf/head/assets/make_lids.py
+"""
+
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+
+# (file, outer radius m, inner radius m, edge elevation at the centre deg, far
+# elevation deg, azimuth half-width deg, azimuth samples).
+# Eyeball radius is 12 mm; the pupil's front is at 12.6 mm and the eye camera sits
+# just in front of it at 12.8 mm. The lids' inner surfaces clear the camera by more
+# than the near clipping distance (0.75 mm, common/visual.xml), so a closed lid is
+# what the eye camera sees.
+# Upper lid edge at +24 deg elevation when open: at primary gaze it covers the top
+# 1-2 mm of the iris (iris edge at asin(6/12) = 30 deg), as a relaxed adult lid does.
+# Lower lid edge at -36 deg: just below the lower limbus (-30 deg).
+# Both edges reach elevation 0 at the canthi, CANTHUS_DEG to each side, which gives
+# the almond-shaped opening and lets the closed upper lid meet the lower lid at the
+# corners (a hinge about the lateral axis barely moves the lid's lateral parts).
+# The upper lid is a whole cap (all azimuths, rings up to 88 deg elevation, then
+# a fan to the pole): closed, its back part swings to the front-top, so no sclera shows
+# above or beside it; the back part stays inside the head. Azimuth 180 = no wrap.
+LIDS = [
+    ("upper_lid.obj", 0.0148, 0.0142, 24.0, 88.0, 180.0, 36),
+    ("lower_lid.obj", 0.0139, 0.0134, -36.0, -115.0, 100.0, 15),
+]
+EDGE_CLAMP_DEG = 30.0  # beyond the canthi the lids overlap by at most this much
+CANTHUS_DEG = 75.0
+N_ELEVATION = 9
+
+
+def shell(r_out: float, r_in: float, edge_deg: float, far_deg: float, az_deg: float,
+          n_az: int):
+    """Vertices and outward-wound triangles of a closed spherical shell segment."""
+    wrap = az_deg >= 180.0
+    az = (np.linspace(-180.0, 180.0, n_az, endpoint=False) if wrap
+          else np.linspace(-az_deg, az_deg, n_az))
+    edge = np.clip(edge_deg * (1.0 - (az / CANTHUS_DEG) ** 2), -EDGE_CLAMP_DEG, EDGE_CLAMP_DEG)
+    t = np.linspace(0.0, 1.0, N_ELEVATION)[:, None]
+    e = np.radians(edge[None, :] + t * (far_deg - edge[None, :]))
+    a = np.radians(np.broadcast_to(az[None, :], e.shape))
+    unit = np.stack([np.cos(e) * np.cos(a), np.cos(e) * np.sin(a), np.sin(e)], axis=-1)
+    unit = unit.reshape(-1, 3)
+    verts = np.concatenate([r_out * unit, r_in * unit])
+    n = N_ELEVATION * n_az
+
+    def idx(i, j, inner=False):
+        return i * n_az + j + (n if inner else 0)
+
+    faces = []
+    for i in range(N_ELEVATION - 1):
+        for j in range(n_az if wrap else n_az - 1):
+            k = (j + 1) % n_az
+            a0, a1, b0, b1 = idx(i, j), idx(i, k), idx(i + 1, j), idx(i + 1, k)
+            faces += [(a0, a1, b1), (a0, b1, b0)]  # outer: normal away from centre
+            c0, c1, d0, d1 = (idx(i, j, True), idx(i, k, True),
+                              idx(i + 1, j, True), idx(i + 1, k, True))
+            faces += [(c0, d1, c1), (c0, d0, d1)]  # inner: normal towards centre
+    # Rims join outer and inner: around the grid's border, or for a wrapped cap
+    # along its edge ring and its top ring (as two closed loops).
+    last = N_ELEVATION - 1
+    if wrap:
+        # Close the top with a fan to a pole vertex, outer and inner.
+        poles = np.array([[0.0, 0.0, r_out], [0.0, 0.0, r_in]])
+        p_out, p_in = len(verts), len(verts) + 1
+        verts = np.concatenate([verts, poles])
+        for j in range(n_az):
+            k = (j + 1) % n_az
+            faces += [(idx(last, j), idx(last, k), p_out),
+                      (idx(last, j, True), p_in, idx(last, k, True))]
+        loops = [[(0, j) for j in range(n_az)]]
+    else:
+        loops = [[(0, j) for j in range(n_az)]
+                 + [(i, n_az - 1) for i in range(1, N_ELEVATION)]
+                 + [(last, j) for j in range(n_az - 2, -1, -1)]
+                 + [(i, 0) for i in range(last - 1, 0, -1)]]
+    for rim in loops:
+        for k in range(len(rim)):
+            p, q = rim[k], rim[(k + 1) % len(rim)]
+            o0, o1 = idx(*p), idx(*q)
+            i0, i1 = idx(*p, inner=True), idx(*q, inner=True)
+            faces += [(o0, i0, i1), (o0, i1, o1)]
+    return verts, np.array(faces)
+
+
+def orient_outward(verts, faces):
+    """Flip the whole winding if the signed volume is negative."""
+    v = verts[faces]
+    volume = np.einsum("ij,ij->i", v[:, 0], np.cross(v[:, 1], v[:, 2])).sum() / 6.0
+    return faces if volume > 0 else faces[:, ::-1]
+
+
+def write_obj(path: Path, verts, faces) -> None:
+    lines = [f"# {path.name}: generated by make_lids.py"]
+    lines += [f"v {x:.6f} {y:.6f} {z:.6f}" for x, y, z in verts]
+    lines += [f"f {a + 1} {b + 1} {c + 1}" for a, b, c in faces]
+    path.write_text("\n".join(lines) + "\n")
+
+
+if __name__ == "__main__":
+    for name, r_out, r_in, edge, far, az, n_az in LIDS:
+        verts, faces = shell(r_out, r_in, edge, far, az, n_az)
+        write_obj(HERE / name, verts, orient_outward(verts, faces))

@@ -1,0 +1,157 @@
+<!-- Humanoid head and neck on a torso/shoulder bust. Dimensions, masses and ranges
+     and their sources: README.md beside this file.
+
+     Frame: the bust stands on the floor at the origin, facing +x, z up, +y to its
+     left. Signs: neck_pan and eye_pan positive = turn left; neck_tilt and eye_tilt
+     positive = look up; upper lids positive = close (rotate down).
+
+     A fragment: it uses materials from ../common/materials.xml and is loaded
+     through ../scene.xml, which includes both and holds the `home` keyframe. -->
+<mujoco model="head">
+  <compiler angle="radian" autolimits="true"/>
+
+  <asset>
+    <!-- Asset paths are relative to the including scene.xml (MuJoCo resolves them
+         from the main file). The meshes come from assets/make_lids.py. -->
+    <mesh name="upper_lid" file="head/assets/upper_lid.obj"/>
+    <mesh name="lower_lid" file="head/assets/lower_lid.obj"/>
+  </asset>
+
+  <default>
+    <default class="head">
+      <joint type="hinge"/>
+      <motor gear="1"/>
+      <default class="neck_pan">
+        <joint axis="0 0 1" range="-1.309 1.309" damping="0.5" armature="0.01"/>
+        <motor ctrlrange="-10 10"/>
+      </default>
+      <default class="neck_tilt">
+        <joint axis="0 -1 0" range="-0.698 0.524" damping="0.5" armature="0.01"/>
+        <motor ctrlrange="-15 15"/>
+      </default>
+      <default class="eye_pan">
+        <joint axis="0 0 1" range="-0.698 0.698" damping="5e-4" armature="5e-5"/>
+        <motor ctrlrange="-0.1 0.1"/>
+      </default>
+      <default class="eye_tilt">
+        <joint axis="0 -1 0" range="-0.524 0.436" damping="5e-4" armature="5e-5"/>
+        <motor ctrlrange="-0.1 0.1"/>
+      </default>
+      <default class="eyelid">
+        <joint axis="0 1 0" range="-0.6 1.2" damping="1e-4" armature="1e-5"/>
+        <motor ctrlrange="-0.03 0.03"/>
+      </default>
+      <default class="visual">
+        <geom contype="0" conaffinity="0" group="2" density="0"/>
+        <default class="lid">
+          <geom type="mesh" material="robot_lid"/>
+        </default>
+      </default>
+      <default class="collision">
+        <!-- Collides only with geoms of contype 1 (the floor, props): never with
+             itself or the mannequin. -->
+        <geom contype="0" conaffinity="1" group="3" density="0"/>
+      </default>
+      <!-- Looks along the body's +x with +z up (a MuJoCo camera looks along its -z). -->
+      <camera fovy="45" xyaxes="0 -1 0 0 0 1"/>
+      <site type="sphere" size="0.002" group="4" rgba="1 0 0 1"/>
+    </default>
+  </default>
+
+  <worldbody>
+    <body name="torso" childclass="head">
+      <inertial pos="0 0 1.1" mass="12" diaginertia="0.5 0.5 0.1"/>
+      <geom name="base_plate" class="visual" type="cylinder" size="0.18 0.01" pos="0 0 0.01"
+            material="robot_metal"/>
+      <geom name="pedestal" class="visual" type="cylinder" size="0.035"
+            fromto="0 0 0.02 0 0 1.06" material="robot_metal"/>
+      <geom name="chest" class="visual" type="ellipsoid" size="0.11 0.18 0.17" pos="-0.01 0 1.19"
+            material="robot_shell"/>
+
+      <body name="neck_pan_link" pos="0 0 1.34">
+        <joint name="neck_pan" class="neck_pan"/>
+        <inertial pos="0 0 0.045" mass="0.5" diaginertia="4e-4 4e-4 3e-4"/>
+        <geom name="neck" class="visual" type="capsule" size="0.042" fromto="0 0 0 0 0 0.09"
+              material="robot_shell"/>
+
+        <body name="neck_tilt_link" pos="0 0 0.09">
+          <joint name="neck_tilt" class="neck_tilt"/>
+          <!-- Solid ellipsoid of the head's size and 4 kg: I = m/5 (b2+c2, a2+c2, a2+b2). -->
+          <inertial pos="0.01 0 0.06" mass="4.0" diaginertia="0.0152 0.0181 0.0122"/>
+          <geom name="head" class="visual" type="ellipsoid" size="0.097 0.076 0.115"
+                pos="0.01 0 0.06" material="robot_skin"/>
+          <geom name="nose" class="visual" type="ellipsoid" size="0.014 0.010 0.020"
+                pos="0.100 0 0.040" material="robot_skin"/>
+          <geom name="mouth" class="visual" type="capsule" size="0.003"
+                fromto="0.0915 -0.015 0.0 0.0915 0.015 0.0" material="robot_shell"/>
+          <geom name="left_ear" class="visual" type="ellipsoid" size="0.012 0.008 0.026"
+                pos="0.0 0.075 0.065" material="robot_skin"/>
+          <geom name="right_ear" class="visual" type="ellipsoid" size="0.012 0.008 0.026"
+                pos="0.0 -0.075 0.065" material="robot_skin"/>
+          <geom name="left_lower_lid" class="lid" mesh="lower_lid" pos="0.09 0.0315 0.07"/>
+          <geom name="right_lower_lid" class="lid" mesh="lower_lid" pos="0.09 -0.0315 0.07"/>
+          <geom name="head_collision" class="collision" type="ellipsoid"
+                size="0.097 0.076 0.115" pos="0.01 0 0.06"/>
+          <site name="head_center" pos="0.01 0 0.06"/>
+
+          <body name="left_eye_pan_link" pos="0.09 0.0315 0.07">
+            <joint name="left_eye_pan" class="eye_pan"/>
+            <inertial pos="0 0 0" mass="1e-4" diaginertia="1e-9 1e-9 1e-9"/>
+            <body name="left_eye_tilt_link">
+              <joint name="left_eye_tilt" class="eye_tilt"/>
+              <!-- 7.5 g sphere of 12 mm radius: I = 2/5 m r^2. -->
+              <inertial pos="0 0 0" mass="0.0075" diaginertia="4.3e-7 4.3e-7 4.3e-7"/>
+              <geom name="left_eyeball" class="visual" type="sphere" size="0.012" material="sclera"/>
+              <geom name="left_iris" class="visual" type="ellipsoid" size="0.002 0.006 0.006"
+                    pos="0.0105 0 0" material="iris_brown"/>
+              <geom name="left_pupil" class="visual" type="ellipsoid" size="0.0011 0.0022 0.0022"
+                    pos="0.0115 0 0" material="pupil"/>
+              <site name="left_eye_center"/>
+              <!-- At the cornea, in front of iris and pupil, on the gaze axis. -->
+              <camera name="left_eye" pos="0.0128 0 0"/>
+            </body>
+          </body>
+          <body name="right_eye_pan_link" pos="0.09 -0.0315 0.07">
+            <joint name="right_eye_pan" class="eye_pan"/>
+            <inertial pos="0 0 0" mass="1e-4" diaginertia="1e-9 1e-9 1e-9"/>
+            <body name="right_eye_tilt_link">
+              <joint name="right_eye_tilt" class="eye_tilt"/>
+              <inertial pos="0 0 0" mass="0.0075" diaginertia="4.3e-7 4.3e-7 4.3e-7"/>
+              <geom name="right_eyeball" class="visual" type="sphere" size="0.012" material="sclera"/>
+              <geom name="right_iris" class="visual" type="ellipsoid" size="0.002 0.006 0.006"
+                    pos="0.0105 0 0" material="iris_brown"/>
+              <geom name="right_pupil" class="visual" type="ellipsoid" size="0.0011 0.0022 0.0022"
+                    pos="0.0115 0 0" material="pupil"/>
+              <site name="right_eye_center"/>
+              <!-- At the cornea, in front of iris and pupil, on the gaze axis. -->
+              <camera name="right_eye" pos="0.0128 0 0"/>
+            </body>
+          </body>
+
+          <body name="left_upper_lid_link" pos="0.09 0.0315 0.07">
+            <joint name="left_upper_lid" class="eyelid"/>
+            <!-- ~2 g thin shell of 13.5 mm radius: I ~ 2/3 m r^2. -->
+            <inertial pos="0.005 0 0.008" mass="0.002" diaginertia="2.4e-7 2.4e-7 2.4e-7"/>
+            <geom name="left_upper_lid" class="lid" mesh="upper_lid"/>
+          </body>
+          <body name="right_upper_lid_link" pos="0.09 -0.0315 0.07">
+            <joint name="right_upper_lid" class="eyelid"/>
+            <inertial pos="0.005 0 0.008" mass="0.002" diaginertia="2.4e-7 2.4e-7 2.4e-7"/>
+            <geom name="right_upper_lid" class="lid" mesh="upper_lid"/>
+          </body>
+        </body>
+      </body>
+    </body>
+  </worldbody>
+
+  <actuator>
+    <motor name="neck_pan_motor" class="neck_pan" joint="neck_pan"/>
+    <motor name="neck_tilt_motor" class="neck_tilt" joint="neck_tilt"/>
+    <motor name="left_eye_pan_motor" class="eye_pan" joint="left_eye_pan"/>
+    <motor name="left_eye_tilt_motor" class="eye_tilt" joint="left_eye_tilt"/>
+    <motor name="right_eye_pan_motor" class="eye_pan" joint="right_eye_pan"/>
+    <motor name="right_eye_tilt_motor" class="eye_tilt" joint="right_eye_tilt"/>
+    <motor name="left_upper_lid_motor" class="eyelid" joint="left_upper_lid"/>
+    <motor name="right_upper_lid_motor" class="eyelid" joint="right_upper_lid"/>
+  </actuator>
+</mujoco>

@@ -1,0 +1,40 @@
+<!-- The eye-contact scene: the robot head (head/head.xml) and a standing mannequin
+     (human/human.xml) face each other at conversational distance, 1.2 m eye to eye
+     (the paper's participant stands at a marked spot in front of the robot).
+     Nothing in the scene touches anything else: the visual geoms have contype 0,
+     and the collision geoms only meet the floor. -->
+<mujoco model="hri_scene">
+  <compiler angle="radian" autolimits="true"/>
+  <!-- 500 Hz: the fastest joint (eyelid, ~100 rad/s closed loop) is still well
+       resolved (omega*dt = 0.2); see hri_sim/world.py for the measurements. -->
+  <option timestep="0.002" integrator="implicitfast"/>
+  <!-- Fixes the extent so that the znear fraction in common/visual.xml is known. -->
+  <statistic center="0.69 0 1.3" extent="1.5"/>
+
+  <include file="common/visual.xml"/>
+  <include file="common/materials.xml"/>
+  <include file="head/head.xml"/>
+  <include file="human/human.xml"/>
+
+  <worldbody>
+    <light name="key" pos="0.69 -0.8 3.0" dir="0 0.3 -1" directional="true"
+           diffuse="0.55 0.55 0.55" specular="0.1 0.1 0.1" castshadow="false"/>
+    <geom name="floor" type="plane" size="0 0 0.05" material="floor" contype="1" conaffinity="1"
+          group="2"/>
+    <!-- A marked spot where the participant stands. -->
+    <geom name="floor_mark" type="cylinder" size="0.25 0.0005" pos="1.38 0 0.0005"
+          rgba="0.85 0.75 0.25 1" contype="0" conaffinity="0" group="2"/>
+    <!-- Side view of both faces, from the robot's right. -->
+    <camera name="scene" pos="0.69 -1.40 1.62" xyaxes="1 0 0 0 0.1414 0.9899" fovy="45"/>
+  </worldbody>
+
+  <keyframe>
+    <!-- The robot faces the mannequin's eyes (1.2 m ahead, 0.10 m higher: neck
+         tilted up 4.1 deg) with its eyes converged on them (1.5 deg each), lids
+         open; the mannequin faces the robot's eyes. Order: neck_pan neck_tilt,
+         left eye pan tilt, right eye pan tilt, upper lids left right, human neck
+         pan tilt. From controllers.gaze for this geometry; tests/test_mjcf_scene.py
+         checks that both look at each other. -->
+    <key name="home" qpos="0 0.0724  -0.0261 0 0.0261 0  0 0  0 -0.0724"/>
+  </keyframe>
+</mujoco>
