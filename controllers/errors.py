@@ -14,4 +14,12 @@ class SolverFailed(SolverError):
 
 
 class SolverTimeout(SolverError):
-    """The solver hit its time limit before it had a solution to return."""
+    """The solver hit its limit before proving its best solution optimal.
+
+    ``incumbent`` holds that best solution (a Plan) when there was one, for callers
+    that would rather use it than fall back.
+    """
+
+    def __init__(self, message: str, incumbent=None):
+        super().__init__(message)
+        self.incumbent = incumbent

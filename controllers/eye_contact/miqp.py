@@ -24,6 +24,10 @@ DEFAULT_SOLVER = "SCIP"
 #: Per-solve wall limit handed to the solver, s. A 3 Hz loop has 333 ms a step.
 DEFAULT_TIME_LIMIT_S = 1.0
 
+#: SCIP statuses that mean "stopped by a limit with a solution in hand".
+SCIP_LIMIT_STATUSES = frozenset({"timelimit", "gaplimit", "nodelimit", "totalnodelimit",
+                                 "stallnodelimit", "bestsollimit", "sollimit"})
+
 _TIME_LIMIT_OPTION = {
     "SCIP": lambda t: {"scip_params": {"limits/time": t}},
     "GUROBI": lambda t: {"TimeLimit": t},
@@ -135,14 +139,30 @@ class MIQPMPC:
             raise SolverFailed(f"{self.solver}: {exc}") from None
         solve_ms = (time.perf_counter() - t0) * 1e3
         status = self.problem.status
-        if status == cp.USER_LIMIT:
-            raise SolverTimeout(f"{self.solver}: no proven optimum within {self.time_limit_s} s")
-        if status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or self._g.value is None:
+        if status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE, cp.USER_LIMIT) or self._g.value is None:
+            if status == cp.USER_LIMIT:
+                raise SolverTimeout(f"{self.solver}: no solution within {self.time_limit_s} s")
             raise SolverFailed(f"{self.solver}: status {status}")
         gaze = tuple(int(round(v)) for v in self._g.value[:-1])
-        # The solver's objective carries its cone tolerances (about 1e-6 relative);
+        # The solver's objective carries its cone tolerances (up to ~1e-5 relative);
         # the plan's cost and prediction are evaluated exactly on the horizon model.
         exact = rollout(self.model, start, gaze,
                         staring_at_start=int(round(self._staring.value[0])))
-        return Plan(robot_gaze=gaze, cost=exact.cost, solve_ms=solve_ms, backend=self.name,
+        plan = Plan(robot_gaze=gaze, cost=exact.cost, solve_ms=solve_ms, backend=self.name,
                     status=status, predicted=exact.x, solver_cost=float(self.problem.value))
+        if self._stopped_by_a_limit(status, solve_ms):
+            raise SolverTimeout(f"{self.solver}: stopped by its limit after {solve_ms:.0f} ms "
+                                f"before proving optimality", incumbent=plan)
+        return plan
+
+    def _stopped_by_a_limit(self, status: str, solve_ms: float) -> bool:
+        """CVXPY reports SCIP's time-limit incumbent as "optimal_inaccurate"; SCIP's own
+        status tells them apart. Other solvers: inaccurate and at the time limit."""
+        if status == cp.USER_LIMIT:
+            return True
+        extra = getattr(self.problem.solver_stats, "extra_stats", None)
+        native = extra.get("scip_status") if isinstance(extra, dict) else None
+        if native is not None:
+            return native in SCIP_LIMIT_STATUSES
+        return (status == cp.OPTIMAL_INACCURATE and self.time_limit_s is not None
+                and solve_ms >= 1e3 * self.time_limit_s)
