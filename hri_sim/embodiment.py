@@ -36,3 +36,93 @@ class KinematicBody:
     def advance(self, robot_looks: int, human_looks: int) -> StepOutcome:
         contact = float(robot_looks)
         return StepOutcome(eye_contact=contact, mutual_gaze=contact * human_looks, blinks_started=0)
+
+
+class PhysicalBody:
+    """The MuJoCo head and mannequin: gaze targets -> PD torques -> measured eye contact.
+
+    Once per control step (name look-ups allowed): the robot's gaze target (the
+    person's eyes, or the look-away point) becomes neck and eye targets, the
+    person's head turns to the robot's eyes or away, and the step's lid targets
+    are scheduled. Then every physics step runs the PD and samples the eye
+    cameras' axes, from which realised eye contact is measured per physics step.
+    """
+
+    # The person looks away at 25-45 deg from the robot's eyes (an assumption: far
+    # enough off that the face clearly points elsewhere, as when recalling one's week).
+    HUMAN_AWAY_DEG = (25.0, 45.0)
+
+    def __init__(self, world, *, rng: np.random.Generator, control_dt: float, substeps: int,
+                 eyelids: bool = True, tolerance_deg: float = 5.0):
+        from controllers.eyelids import Eyelids
+        from controllers.gaze import GazeController, LookAway
+        from hri_sim import world as world_module
+
+        self.world = world
+        self.control_dt = control_dt
+        self.substeps = substeps
+        look_rng, lid_rng, human_rng = rng.spawn(3)
+        self.gaze = GazeController(world.head_geometry())
+        self.look_away = LookAway(look_rng)
+        self.human_gaze = GazeController(world.human_head_geometry(), eye_only_range=0.0)
+        low, high = np.radians(self.HUMAN_AWAY_DEG)
+        self.human_away = LookAway(human_rng, min_angle=low, max_angle=high)
+        self.lids = Eyelids(lid_rng, enabled=eyelids)
+        self._blinks_seen = 0
+        self._cos_tolerance = float(np.cos(np.radians(tolerance_deg)))
+        m = world.model
+        self._cams = np.array([m.cam("left_eye").id, m.cam("right_eye").id])
+        self._human_eyes = m.site("human_eyes").id
+        self._neck, self._eyes = world_module.NECK, world_module.EYES
+        self._human_neck = world_module.HUMAN_NECK
+        # Per-physics-step samples of one control step.
+        self._axis = np.zeros((substeps, 2, 3))
+        self._cam_pos = np.zeros((substeps, 2, 3))
+        self._face = np.zeros((substeps, 3))
+        self._step_index = 0
+
+    @classmethod
+    def from_config(cls, config, rng: np.random.Generator) -> "PhysicalBody":
+        from hri_sim.world import World
+        world = World(config.scene, physics_dt=1.0 / config.physics_hz,
+                      lid_follow_gain=1.0 if config.eyelids else 0.0)
+        return cls(world, rng=rng, control_dt=config.model().dt, substeps=config.substeps,
+                   eyelids=config.eyelids, tolerance_deg=config.eye_contact_tolerance_deg)
+
+    def _aim(self, robot_looks: int, human_looks: int) -> np.ndarray:
+        """Set this control step's joint targets; returns the eye tilt targets (for the lids)."""
+        w = self.world
+        face, robot_eyes = w.human_eye_position(), w.eyes_midpoint()
+        away = self.look_away.step(not robot_looks, robot_eyes, face)
+        plan = self.gaze.plan(face if away is None else away)
+        w.targets[self._neck] = plan.neck
+        w.targets[self._eyes] = plan.eyes
+        human_away = self.human_away.step(not human_looks, face, robot_eyes)
+        human_plan = self.human_gaze.plan(robot_eyes if human_away is None else human_away)
+        w.targets[self._human_neck] = human_plan.neck
+        return plan.eyes[:, 1]
+
+    def advance(self, robot_looks: int, human_looks: int) -> StepOutcome:
+        w = self.world
+        eye_tilt = self._aim(robot_looks, human_looks)
+        t0 = self._step_index * self.control_dt
+        times = t0 + w.physics_dt * np.arange(1, self.substeps + 1)
+        lid_targets = self.lids.targets(times, eye_tilt)
+        d = w.data
+        cams, face_site = self._cams, self._human_eyes
+        axis, cam_pos, face = self._axis, self._cam_pos, self._face
+        for k in range(self.substeps):
+            w.step(1, lid_targets[k:k + 1])
+            # A camera looks along its -z axis (the third column of its rotation).
+            axis[k] = -d.cam_xmat[cams][:, 2::3]
+            cam_pos[k] = d.cam_xpos[cams]
+            face[k] = d.site_xpos[face_site]
+        to_face = face[:, None, :] - cam_pos
+        cos = np.einsum("kij,kij->ki", axis, to_face) / np.linalg.norm(to_face, axis=2)
+        contact = np.all(cos >= self._cos_tolerance, axis=1)
+        self._step_index += 1
+        blinks = len(self.lids.blinks(times[-1]))
+        started, self._blinks_seen = blinks - self._blinks_seen, blinks
+        fraction = float(contact.mean())
+        return StepOutcome(eye_contact=fraction, mutual_gaze=fraction * human_looks,
+                           blinks_started=started)

@@ -43,6 +43,7 @@ class SessionConfig:
     eye_contact_tolerance_deg: float = 5.0
     eyelids: bool = True                # False: the paper's robot, whose lid motors burnt out
     deadline_s: float | None = None     # default: one control step
+    scene: str | None = None            # an MJCF scene file; default mjcf/scene.xml
     # Named variants of the model for sensitivity checks: constants replaced, e.g.
     # (("gamma13", 1.0),), and "gamma14_scale" multiplying the goal's own switching
     # gain, e.g. (("gamma14_scale", -1.0),) flips its sign.
@@ -119,7 +120,7 @@ def run_session(config: SessionConfig, body: Embodiment | None = None,
     planner = Planner(make_mpc(model, config.backend, config.solver),
                       deadline_s=config.deadline_s if config.deadline_s is not None else model.dt)
     if body is None:
-        body = _default_body(config, streams["body"])
+        body = make_body(config, streams["body"])
 
     K, M = config.control_steps, model.control_horizon
     state = initial_state(model)
@@ -145,7 +146,8 @@ def run_session(config: SessionConfig, body: Embodiment | None = None,
                          wall_s=time.perf_counter() - t0)
 
 
-def _default_body(config: SessionConfig, rng: np.random.Generator) -> Embodiment:
+def make_body(config: SessionConfig, rng: np.random.Generator) -> Embodiment:
+    """The body a config asks for: kinematic, or the MuJoCo scene."""
     if config.kinematic:
         return KinematicBody(dt=config.model().dt, rng=rng, eyelids=config.eyelids)
     from hri_sim.embodiment import PhysicalBody

@@ -30,6 +30,8 @@ def add_parser(sub) -> None:
                    help="lids fixed open, as the paper's robot after its lid motors burnt out")
     p.add_argument("--tolerance-deg", type=positive_float, default=5.0,
                    help="eye contact: eye axes within this angle of the person's eyes (default: %(default)s)")
+    p.add_argument("--scene", default=None, metavar="MJCF",
+                   help="the MuJoCo scene (default: the repository's mjcf/scene.xml)")
     add_backend_options(p)
     p.add_argument("--out", type=Path, default=None,
                    help="output folder (default: logs/session-GOAL-SEED)")
@@ -43,7 +45,10 @@ def run(args) -> int:
                            backend=args.backend, solver=args.solver,
                            human=HumanTraits(gaze_switch_rate=args.human_rate),
                            eye_contact_tolerance_deg=args.tolerance_deg,
-                           eyelids=not args.no_eyelids)
+                           eyelids=not args.no_eyelids, scene=args.scene)
+    if not config.kinematic:
+        from hri_sim.world import load_model
+        load_model(config.scene)          # a missing or broken scene fails before any output
     out = ensure_output_dir(args.out or Path("logs") / f"session-{args.goal}-{args.seed}")
     result = run_session(config)
     summary = result.summary()

@@ -1,0 +1,95 @@
+"""The eye-contact task as a ``dm_env`` environment, so other policies can drive the head.
+
+One environment step is one control step (1/3 s). The action is the robot's gaze
+decision (0 look away, 1 look at the person), exactly what the MPC decides in a
+session; the same synthetic person, plant and body (physics, or kinematic) run
+behind it. Observations are the interaction state the MPC sees plus what the body
+measured; the reward is minus the goal's stage cost (x - y_ref)^T Q (x - y_ref), so
+a policy that maximises return pursues the same goal as the MPC.
+
+``named_physics(world)`` gives dm_control's named read-outs over the same MuJoCo
+data (``physics.named.data.qpos["neck_pan"]``): for analysis and policies, never
+for the physics loop, which stays on raw arrays.
+"""
+
+from __future__ import annotations
+
+import dm_env
+import numpy as np
+from dm_env import specs
+
+from controllers.eye_contact import initial_state, plant_step
+from hri_sim.human import SyntheticHuman
+from hri_sim.perception import GroundTruth
+from hri_sim.randomness import independent_streams
+
+
+class EyeContactEnv(dm_env.Environment):
+    """The session loop with the MPC replaced by whoever calls ``step``."""
+
+    def __init__(self, config, perceiver=None):
+        """config: a hri_sim.session.SessionConfig (goal, seconds, seed, body, ...)."""
+        self.config = config
+        self.model = config.model()
+        self.perceiver = perceiver or GroundTruth()
+        self._episode = 0
+        self._reset_next = True
+
+    # -- dm_env ------------------------------------------------------------------
+    def reset(self) -> dm_env.TimeStep:
+        from hri_sim.session import make_body
+        # Episode e of seed s is reproducible: its own streams from (s, e).
+        streams = independent_streams(np.random.SeedSequence([self.config.seed, self._episode]),
+                                      ("human", "body"))
+        self._episode += 1
+        self._human = SyntheticHuman(self.config.human, self.model.dt,
+                                     np.random.default_rng(streams["human"]))
+        self.body = make_body(self.config, np.random.default_rng(streams["body"]))
+        self._state = initial_state(self.model)
+        self._k = 0
+        self._perceived = 0
+        self._last_outcome = None
+        self._reset_next = False
+        return dm_env.restart(self._observation())
+
+    def step(self, action) -> dm_env.TimeStep:
+        if self._reset_next:
+            return self.reset()
+        g = int(np.asarray(action).item())
+        if g not in (0, 1):
+            raise ValueError(f"action: expected 0 or 1, got {action!r}")
+        h = self._human.step()
+        self._perceived = self.perceiver.observe(h, self._k)
+        self._state = plant_step(self.model, self._state, g, self._perceived)
+        self._last_outcome = self.body.advance(robot_looks=g, human_looks=h)
+        self._k += 1
+        err = np.asarray(self._state.x) - self.model.y_ref
+        reward = -float(err @ self.model.Q @ err)
+        if self._k >= self.config.control_steps:
+            self._reset_next = True
+            return dm_env.termination(reward, self._observation())
+        return dm_env.transition(reward, self._observation())
+
+    def action_spec(self):
+        return specs.DiscreteArray(num_values=2, name="look_at_person")
+
+    def observation_spec(self):
+        return {
+            "interaction": specs.Array((4,), np.float64, name="connection_awkwardness_d_z"),
+            "human_gaze": specs.BoundedArray((), np.int64, 0, 1, name="perceived_human_gaze"),
+            "eye_contact": specs.BoundedArray((), np.float64, 0.0, 1.0, name="eye_contact"),
+        }
+
+    def _observation(self) -> dict:
+        s = self._state
+        contact = self._last_outcome.eye_contact if self._last_outcome else 0.0
+        return {"interaction": np.array([s.x[0], s.x[1], s.d, s.z]),
+                "human_gaze": np.int64(self._perceived),
+                "eye_contact": np.float64(contact)}
+
+
+def named_physics(world):
+    """dm_control's Physics over a World's own MjData: named read-outs, shared memory."""
+    from dm_control import mujoco as dm_mujoco
+    from dm_control.mujoco import wrapper
+    return dm_mujoco.Physics(wrapper.MjData(world.data))
