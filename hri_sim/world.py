@@ -6,11 +6,13 @@ are a plain array (``targets``) addressed by the index constants below; the
 read-outs (eye positions, gaze directions, realised eye contact, ...) do name
 look-ups and are meant for once per control step, not the physics loop.
 
-Timing, measured on the 2-core development machine (scene as committed; see
-tests/test_mjcf_scene.py for the claims that are tested):
-  - 500 Hz (default): mj_step ~5 us/step; PD + step ~12 us/step, so a 90 s
-    session's 45,000 physics steps take ~0.55 s;
-  - 1 kHz works as well (twice the cost) and changes the step response little.
+Timing, measured on the 2-core development machine (MuJoCo 4.0.1, this scene:
+10 hinges, 40 geoms, no contacts), quiet machine / with other work running:
+  - mj_step 6.3 / 9 us per step; the PD call 3.2 / 5 us; ``step`` (mj_step1, PD,
+    mj_step2) 8.8 / 13 us per step;
+  - at 500 Hz (the default) the 45,000 physics steps of a 90 s session take
+    0.4-0.6 s (150-220x real time); at 1 kHz twice that, and the 20 deg gaze
+    step response changes by 2 ms (tests/test_gaze_step_response.py runs both).
 """
 
 from __future__ import annotations

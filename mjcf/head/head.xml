@@ -65,8 +65,11 @@
             material="robot_metal"/>
       <geom name="pedestal" class="visual" type="cylinder" size="0.035"
             fromto="0 0 0.02 0 0 1.06" material="robot_metal"/>
-      <geom name="chest" class="visual" type="ellipsoid" size="0.11 0.18 0.17" pos="-0.01 0 1.19"
+      <geom name="chest" class="visual" type="ellipsoid" size="0.11 0.17 0.17" pos="-0.01 0 1.17"
             material="robot_shell"/>
+      <!-- Biacromial breadth ~0.39 m (README). -->
+      <geom name="shoulders" class="visual" type="capsule" size="0.06"
+            fromto="-0.01 -0.135 1.28 -0.01 0.135 1.28" material="robot_shell"/>
 
       <body name="neck_pan_link" pos="0 0 1.34">
         <joint name="neck_pan" class="neck_pan"/>
