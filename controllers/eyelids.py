@@ -25,10 +25,11 @@ from controllers.errors import InvalidInput
 LID_CLOSED = 1.15  # the upper lid's edge 8 deg past the lower lid's (README)
 LID_RANGE = (-0.6, 1.2)
 
-# A blink's lid command, as fractions of its duration: closing over the first 30 %
-# (lids close faster than they open: Evinger et al. 1991), held closed to 45 %,
-# reopening by 100 %.
-_CLOSE_END, _HOLD_END = 0.30, 0.45
+# A blink's lid command, as fractions of its duration: closing over the first 25 %
+# (lids close faster than they open: Evinger et al. 1991), held closed to 50 %,
+# reopening by 100 %. With the head's lid motors even a 100 ms blink brings the
+# lids together (tests/test_eyelids_physics.py).
+_CLOSE_END, _HOLD_END = 0.25, 0.50
 
 
 @dataclass(frozen=True)

@@ -36,10 +36,11 @@ class KindGains:
 
 
 # Bandwidths: fast enough for the motion each kind makes in a person, slow enough
-# for a 500 Hz loop (omega * dt <= 0.2; the explicit PD is stable to ~2/dt).
+# for a 500 Hz loop (omega * dt <= 0.3; the explicit PD is stable to ~2/dt).
 #  - eyes: a 20 deg human saccade takes ~60-70 ms (Bahill et al. 1975, main
 #    sequence); omega 70 rad/s with zeta 0.85 reaches 90 % in ~45 ms;
-#  - eyelids: a blink closes in ~70-100 ms (Evinger et al. 1991); omega 100;
+#  - eyelids: a blink closes in ~70-100 ms (Evinger et al. 1991), and even a
+#    100 ms blink must bring the lids together; omega 140;
 #  - neck: head movements in gaze shifts are 3-5x slower than the eyes
 #    (Guitton & Volle 1987); omega 20;
 #  - the mannequin's neck: a person turning to look, omega 12.
@@ -48,7 +49,7 @@ DEFAULT_KIND_GAINS: dict[str, KindGains] = {
     "neck_tilt": KindGains(omega=20.0, zeta=1.0),
     "eye_pan": KindGains(omega=70.0, zeta=0.85),
     "eye_tilt": KindGains(omega=70.0, zeta=0.85),
-    "eyelid": KindGains(omega=100.0, zeta=0.9),
+    "eyelid": KindGains(omega=140.0, zeta=0.9),
     "human_neck_pan": KindGains(omega=12.0, zeta=1.0),
     "human_neck_tilt": KindGains(omega=12.0, zeta=1.0),
 }

@@ -39,7 +39,7 @@
       </default>
       <default class="eyelid">
         <joint axis="0 1 0" range="-0.6 1.2" damping="1e-4" armature="1e-5"/>
-        <motor ctrlrange="-0.03 0.03"/>
+        <motor ctrlrange="-0.06 0.06"/>
       </default>
       <default class="visual">
         <geom contype="0" conaffinity="0" group="2" density="0"/>
