@@ -2,8 +2,8 @@
 
 Each lid is a thin spherical shell segment centred on the eye centre (the lid's
 hinge), x forward, z up: an outer and an inner surface joined by a rim, so the
-solid is closed (MuJoCo computes its volume and inertia) and it is visible from
-inside as well as from outside (the eye camera sits at the eye centre).
+solid is closed (MuJoCo computes its volume and inertia) and it shows a face to
+the eye camera, which sits inside the lid's sphere, at the cornea.
 
     python mjcf/head/assets/make_lids.py
 """
@@ -28,7 +28,7 @@ HERE = Path(__file__).resolve().parent
 # corners (a hinge about the lateral axis barely moves the lid's lateral parts).
 # The upper lid is a whole cap (all azimuths, rings up to 88 deg elevation, then
 # a fan to the pole): closed, its back part swings to the front-top, so no sclera shows
-# above or beside it; the back part stays inside the head. Azimuth 180 = no wrap.
+# above or beside it; the back part stays inside the head. Azimuth 180 = a full ring.
 LIDS = [
     ("upper_lid.obj", 0.0148, 0.0142, 24.0, 88.0, 180.0, 36),
     ("lower_lid.obj", 0.0139, 0.0134, -36.0, -115.0, 100.0, 15),
