@@ -13,11 +13,10 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[test]'
 	touch $(STAMP)
 
-# The 12 regular 2016 logs: not the header-only one, not the short tuning run.
-ORIGINAL_LOGS := $(filter-out %_12-53-44.txt %_18-44-59.txt,$(sort $(wildcard tests/fixtures/mpc_hri_2016/*.txt)))
-
+# The main job: one default simulated session (connection goal, 90 s, seed 0) in
+# logs/session-connection-0/.
 run: $(STAMP)
-	$(BIN)/hri-sim replay $(ORIGINAL_LOGS)
+	MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/hri-sim session
 
 test: $(STAMP)
 	MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/python -m pytest -n 2 -q

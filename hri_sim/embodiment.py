@@ -80,6 +80,13 @@ class PhysicalBody:
         self._cam_pos = np.zeros((substeps, 2, 3))
         self._face = np.zeros((substeps, 3))
         self._step_index = 0
+        self._physics_steps = 0
+        self.recorder = None
+
+    def attach_recorder(self, recorder, physics_hz: float) -> None:
+        """Sample poses, joints and camera frames for a recording while stepping."""
+        recorder.attach(self.world, physics_hz)
+        self.recorder = recorder
 
     @classmethod
     def from_config(cls, config, rng: np.random.Generator) -> "PhysicalBody":
@@ -111,12 +118,16 @@ class PhysicalBody:
         d = w.data
         cams, face_site = self._cams, self._human_eyes
         axis, cam_pos, face = self._axis, self._cam_pos, self._face
+        recorder = self.recorder
         for k in range(self.substeps):
             w.step(1, lid_targets[k:k + 1])
             # A camera looks along its -z axis (the third column of its rotation).
             axis[k] = -d.cam_xmat[cams][:, 2::3]
             cam_pos[k] = d.cam_xpos[cams]
             face[k] = d.site_xpos[face_site]
+            self._physics_steps += 1
+            if recorder is not None and self._physics_steps % recorder.sample_every == 0:
+                recorder.on_sample(self._physics_steps, d.time, self._step_index)
         to_face = face[:, None, :] - cam_pos
         cos = np.einsum("kij,kij->ki", axis, to_face) / np.linalg.norm(to_face, axis=2)
         contact = np.all(cos >= self._cos_tolerance, axis=1)

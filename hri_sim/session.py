@@ -110,8 +110,13 @@ class SessionResult:
 
 
 def run_session(config: SessionConfig, body: Embodiment | None = None,
-                perceiver: GazePerceiver | None = None) -> SessionResult:
-    """Run one session; ``body`` defaults to the MuJoCo head (or kinematic mode)."""
+                perceiver: GazePerceiver | None = None, recorder=None) -> SessionResult:
+    """Run one session; ``body`` defaults to the MuJoCo head (or kinematic mode).
+
+    recorder: a hri_sim.recording.SessionRecorder; the body feeds it frames and
+    samples while stepping, and it is finished (renamed into place) from the result,
+    or dropped if the session fails.
+    """
     t0 = time.perf_counter()
     model = config.model()
     streams = independent_streams(config.seed, ("human", "body"))
@@ -121,7 +126,22 @@ def run_session(config: SessionConfig, body: Embodiment | None = None,
                       deadline_s=config.deadline_s if config.deadline_s is not None else model.dt)
     if body is None:
         body = make_body(config, streams["body"])
+    try:
+        if recorder is not None and hasattr(body, "attach_recorder"):
+            body.attach_recorder(recorder, config.physics_hz)
+        result = _loop(config, model, human, perceiver, planner, body)
+    except BaseException:
+        if recorder is not None:
+            recorder.abort()
+        raise
+    result.wall_s = time.perf_counter() - t0
+    if recorder is not None:
+        recorder.finish(result)
+    return result
 
+
+def _loop(config, model, human, perceiver, planner, body) -> SessionResult:
+    """The control loop itself (see the module docstring)."""
     K, M = config.control_steps, model.control_horizon
     state = initial_state(model)
     log = _StepLog(K)
@@ -142,8 +162,7 @@ def run_session(config: SessionConfig, body: Embodiment | None = None,
         blinks=log.blinks, solve_ms=planner.solve_ms, solver_failures=planner.solver_failures,
         deadline_misses=planner.deadline_misses)
     return SessionResult(config=config, signals=signals, solves=planner.records, d=log.d, z=log.z,
-                         perceived_gaze=log.perceived, outcomes=log.outcomes,
-                         wall_s=time.perf_counter() - t0)
+                         perceived_gaze=log.perceived, outcomes=log.outcomes, wall_s=0.0)
 
 
 def make_body(config: SessionConfig, rng: np.random.Generator) -> Embodiment:

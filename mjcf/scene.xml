@@ -25,7 +25,7 @@
     <geom name="floor_mark" type="cylinder" size="0.25 0.0005" pos="1.38 0 0.0005"
           rgba="0.85 0.75 0.25 1" contype="0" conaffinity="0" group="2"/>
     <!-- Side view of both faces, from the robot's right. -->
-    <camera name="scene" pos="0.69 -2.0 1.72" xyaxes="1 0 0 0 0.1580 0.9874" fovy="36"/>
+    <camera name="scene" pos="0.69 -2.3 1.75" xyaxes="1 0 0 0 0.1580 0.9874" fovy="40"/>
   </worldbody>
 
   <keyframe>

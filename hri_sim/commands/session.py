@@ -1,7 +1,9 @@
-"""``hri-sim session``: one simulated participant session; writes DIR/summary.json."""
+"""``hri-sim session``: one simulated participant session; writes DIR/summary.json and
+DIR/session.rrd (the recording: renders, 3D scene, signals; open it with `rerun`)."""
 
 from __future__ import annotations
 
+import argparse
 import json
 from pathlib import Path
 
@@ -21,7 +23,11 @@ def add_parser(sub) -> None:
     p.add_argument("--kinematic", action="store_true",
                    help="no physics: the decision is the gaze")
     p.add_argument("--no-render", action="store_true",
-                   help="no offscreen camera images")
+                   help="record everything but the camera images")
+    p.add_argument("--fps", type=positive_float, default=10.0,
+                   help="camera frames per simulated second (default: %(default)s)")
+    p.add_argument("--size", type=frame_size, default=(320, 240), metavar="WxH",
+                   help="camera frame size (default: 320x240)")
     p.add_argument("--physics-hz", type=int, default=600,
                    help="physics rate, a whole multiple of the 3 Hz control rate (default: %(default)s)")
     p.add_argument("--human-rate", type=positive_float, default=0.2,
@@ -38,6 +44,16 @@ def add_parser(sub) -> None:
     p.set_defaults(run=run)
 
 
+def frame_size(text: str) -> tuple[int, int]:
+    try:
+        width, height = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT, e.g. 320x240, got {text!r}") from None
+    if not (16 <= width <= 4096 and 16 <= height <= 4096):
+        raise argparse.ArgumentTypeError(f"expected 16..4096 pixels a side, got {text!r}")
+    return width, height
+
+
 def run(args) -> int:
     from hri_sim.session import SessionConfig, run_session
     config = SessionConfig(goal=args.goal, seconds=args.seconds, seed=args.seed,
@@ -50,12 +66,16 @@ def run(args) -> int:
         from hri_sim.world import load_model
         load_model(config.scene)          # a missing or broken scene fails before any output
     out = ensure_output_dir(args.out or Path("logs") / f"session-{args.goal}-{args.seed}")
-    result = run_session(config)
+    from hri_sim.recording import RecordingOptions, SessionRecorder
+    recorder = SessionRecorder(out / "session.rrd", RecordingOptions(
+        render=not (args.no_render or config.kinematic), width=args.size[0], height=args.size[1],
+        fps=args.fps))
+    result = run_session(config, recorder=recorder)
     summary = result.summary()
     write_json(out / "summary.json", summary)
     shown = ("robot_gaze_commanded", "robot_eye_contact_realised", "human_gaze", "mutual_gaze",
              "staring", "switches_per_min", "final_connection", "final_awkwardness",
              "realtime_factor")
     print(json.dumps({k: summary[k] for k in shown}, indent=None))
-    print(f"wrote {out / 'summary.json'}")
+    print(f"wrote {out / 'summary.json'} and {out / 'session.rrd'} (open it with: rerun {out / 'session.rrd'})")
     return 0

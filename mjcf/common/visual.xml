@@ -8,7 +8,9 @@
 <mujoco model="common_visual">
   <visual>
     <global offwidth="640" offheight="480"/>
-    <quality shadowsize="0" offsamples="0"/>
+    <!-- 16x8 tessellation of round geoms (MuJoCo default 28x16): indistinguishable at
+         320x240, about 25 % faster to rasterise in software. -->
+    <quality shadowsize="0" offsamples="0" numslices="16" numstacks="8"/>
     <map znear="0.0005" zfar="10"/>
     <headlight ambient="0.35 0.35 0.35" diffuse="0.45 0.45 0.45" specular="0.1 0.1 0.1"/>
     <rgba haze="0.75 0.80 0.85 1"/>

@@ -1,0 +1,310 @@
+"""Session recordings in Rerun's .rrd format: writing them, and reading them back.
+
+Entity paths (one list, here):
+
+- ``world/<body>``: each MuJoCo body's pose over time (Transform3D, world frame);
+  ``world/<body>/<geom>``: its visual geoms, logged once (static) as Rerun
+  primitives with their local pose; ``world/<body>/<camera>``: the cameras, as
+  static pinholes with their local pose (MuJoCo cameras look along -z, y up: RUB).
+- ``cameras/<camera>/image``: offscreen renders (JPEG) of ``left_eye`` (what the
+  robot sees), ``human_view`` (what the participant sees) and ``scene``.
+- ``interaction/{connection, awkwardness, d, z, u0 .. u4}``: the plant, per step.
+- ``human/gaze`` (true), ``human/perceived_gaze`` (what the MPC was told).
+- ``robot/gaze_commanded``, ``robot/eye_contact`` and ``robot/mutual_gaze`` (the
+  fraction of the step's physics steps), ``robot/blinks`` (blinks started).
+- ``robot/joints/<joint>/{q, target, torque}``: sampled at ``sample_hz``.
+- ``mpc/{cost, solve_ms, status, solver_failure, deadline_miss}``, per solve;
+  ``mpc/prediction/{connection, awkwardness}``: the horizon's prediction at each
+  solve (one series per step ahead).
+
+Timelines: ``step`` (the control step, a sequence) and ``sim_time`` (a duration;
+a control step's signals are stamped at its start, k * dt). Recording properties:
+``session`` (the configuration), ``versions``, and ``complete`` (written last,
+so a truncated file is told from a finished one).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import rerun as rr
+import rerun.blueprint as rrb
+
+from hri_sim.errors import UserError
+from hri_sim.rendering import CAMERAS, CameraRenderer
+
+APPLICATION_ID = "hri-sim"
+STEP, SIM_TIME = "step", "sim_time"
+INTERACTION = ("connection", "awkwardness", "d", "z", "u0", "u1", "u2", "u3", "u4")
+MPC_STATUS_CODES = {"optimal": 0, "optimal_inaccurate": 1, "fallback": 2}
+
+
+def quat_wxyz_to_xyzw(q: np.ndarray) -> np.ndarray:
+    """MuJoCo quaternions are w-x-y-z, Rerun's x-y-z-w (any leading shape)."""
+    q = np.asarray(q)
+    return np.concatenate([q[..., 1:], q[..., :1]], axis=-1)
+
+
+@dataclass(frozen=True)
+class RecordingOptions:
+    render: bool = True              # False: no camera images (everything else stays)
+    width: int = 320
+    height: int = 240
+    fps: float = 10.0
+    sample_hz: float = 30.0          # body poses and joint signals
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.fps) and self.fps > 0):
+            raise UserError(f"fps: expected a positive rate, got {self.fps!r}")
+        if not (math.isfinite(self.sample_hz) and self.sample_hz > 0):
+            raise UserError(f"sample_hz: expected a positive rate, got {self.sample_hz!r}")
+        if self.width <= 0 or self.height <= 0:
+            raise UserError(f"frame size: expected positive, got {self.width}x{self.height}")
+
+
+def _every(physics_hz: float, rate_hz: float) -> int:
+    return max(1, int(round(physics_hz / rate_hz)))
+
+
+class SessionRecorder:
+    """Streams a session into ``path`` under a temporary name; ``finish`` renames it."""
+
+    def __init__(self, path: str | Path, options: RecordingOptions = RecordingOptions()):
+        self.path = Path(path)
+        self.options = options
+        self._tmp = self.path.with_name(f".{self.path.name}.{os.getpid()}.partial")
+        self.rec = rr.RecordingStream(APPLICATION_ID, recording_id=f"{self.path.stem}-{os.getpid()}")
+        self.rec.save(str(self._tmp))
+        self._renderer: CameraRenderer | None = None
+        self._world = None
+        self.frames = {name: 0 for name in CAMERAS}
+        self._sample_t: list[float] = []
+        self._sample_step: list[int] = []
+        self._poses: list[np.ndarray] = []
+        self._quats: list[np.ndarray] = []
+        self._joints: list[np.ndarray] = []
+        self.sample_every = 1
+        self.frame_every = 1
+
+    # -- during the session --------------------------------------------------------
+    def attach(self, world, physics_hz: float) -> None:
+        """Called by the body once: log the static scene, set the sampling intervals."""
+        self._world = world
+        self.sample_every = _every(physics_hz, self.options.sample_hz)
+        self.frame_every = _every(physics_hz, self.options.fps)
+        if self.options.render:
+            self._renderer = CameraRenderer(world.model, self.options.width, self.options.height)
+        _log_static_scene(self.rec, world.model, self.options)
+
+    def on_sample(self, physics_step: int, t: float, control_step: int) -> None:
+        """Called by the body every ``sample_every`` physics steps."""
+        d = self._world.data
+        self._sample_t.append(t)
+        self._sample_step.append(control_step)
+        self._poses.append(d.xpos[1:].copy())
+        self._quats.append(d.xquat[1:].copy())
+        w = self._world
+        self._joints.append(np.stack([w.data.qpos[w.qpos_idx], w.targets, w.torque]))
+        if self._renderer is not None and physics_step % self.frame_every == 0:
+            self.rec.set_time(STEP, sequence=control_step)
+            self.rec.set_time(SIM_TIME, duration=t)
+            for name in CAMERAS:
+                jpeg = self._renderer.jpeg(d, name)
+                self.rec.log(f"cameras/{name}/image",
+                             rr.EncodedImage(contents=jpeg, media_type="image/jpeg"))
+                self.frames[name] += 1
+
+    # -- at the end ----------------------------------------------------------------
+    def finish(self, result) -> Path:
+        """Log the session's signals from its result, then close and rename the file."""
+        try:
+            self._log_result(result)
+            self.rec.flush()
+        finally:
+            self.rec.disconnect()
+            if self._renderer is not None:
+                self._renderer.close()
+        os.replace(self._tmp, self.path)
+        return self.path
+
+    def abort(self) -> None:
+        """Drop the partial file (an interrupted session leaves no recording)."""
+        try:
+            self.rec.disconnect()
+        finally:
+            self._tmp.unlink(missing_ok=True)
+
+    def _log_result(self, result) -> None:
+        rec, s = self.rec, result.signals
+        K = len(s.robot_gaze)
+        steps = np.arange(K)
+        index = [rr.TimeColumn(STEP, sequence=steps), rr.TimeColumn(SIM_TIME, duration=steps * s.dt)]
+
+        def series(path: str, values) -> None:
+            rec.send_columns(path, indexes=index,
+                             columns=rr.Scalars.columns(scalars=np.asarray(values, dtype=float)))
+
+        per_step = {"interaction/connection": s.x[:, 0], "interaction/awkwardness": s.x[:, 1],
+                    "interaction/d": result.d, "interaction/z": result.z,
+                    **{f"interaction/u{i}": s.u[:, i] for i in range(5)},
+                    "human/gaze": s.human_gaze, "human/perceived_gaze": result.perceived_gaze,
+                    "robot/gaze_commanded": s.robot_gaze, "robot/eye_contact": s.eye_contact,
+                    "robot/mutual_gaze": s.mutual_gaze, "robot/blinks": s.blinks}
+        for path, values in per_step.items():
+            series(path, values)
+
+        solves = result.solves
+        solve_steps = np.array([r.step for r in solves])
+        solve_index = [rr.TimeColumn(STEP, sequence=solve_steps),
+                       rr.TimeColumn(SIM_TIME, duration=solve_steps * s.dt)]
+        per_solve = {
+            "mpc/cost": [r.plan.cost for r in solves],
+            "mpc/status": [MPC_STATUS_CODES.get(r.plan.status, 3) for r in solves],
+            "mpc/solver_failure": [int(r.failure is not None and not r.failure.startswith("deadline"))
+                                   for r in solves],
+            "mpc/deadline_miss": [int(r.failure is not None and r.failure.startswith("deadline"))
+                                  for r in solves],
+        }
+        for path, values in per_solve.items():
+            rec.send_columns(path, indexes=solve_index,
+                             columns=rr.Scalars.columns(scalars=np.asarray(values, dtype=float)))
+        timed = [r for r in solves if r.mpc_ms is not None]
+        if timed:
+            t_steps = np.array([r.step for r in timed])
+            rec.send_columns("mpc/solve_ms", indexes=[rr.TimeColumn(STEP, sequence=t_steps),
+                                                      rr.TimeColumn(SIM_TIME, duration=t_steps * s.dt)],
+                             columns=rr.Scalars.columns(scalars=[r.mpc_ms for r in timed]))
+        predicted = [r for r in solves if r.plan.predicted is not None]
+        if predicted:
+            p_steps = np.array([r.step for r in predicted])
+            horizon = np.stack([r.plan.predicted for r in predicted])      # (S, P, 2)
+            for j, name in enumerate(("connection", "awkwardness")):
+                rec.send_columns(f"mpc/prediction/{name}",
+                                 indexes=[rr.TimeColumn(STEP, sequence=p_steps),
+                                          rr.TimeColumn(SIM_TIME, duration=p_steps * s.dt)],
+                                 columns=rr.Scalars.columns(scalars=horizon[:, :, j].ravel())
+                                 .partition([horizon.shape[1]] * len(p_steps)))
+
+        if self._sample_t:
+            self._log_samples()
+        _log_properties(rec, result, self.options, self.frames)
+
+    def _log_samples(self) -> None:
+        rec, w = self.rec, self._world
+        t = np.array(self._sample_t)
+        index = [rr.TimeColumn(STEP, sequence=np.array(self._sample_step)),
+                 rr.TimeColumn(SIM_TIME, duration=t)]
+        poses, quats = np.stack(self._poses), quat_wxyz_to_xyzw(np.stack(self._quats))
+        for b in range(poses.shape[1]):
+            name = _body_path(w.model, b + 1)
+            rec.send_columns(name, indexes=index,
+                             columns=rr.Transform3D.columns(translation=poses[:, b],
+                                                            quaternion=quats[:, b]))
+        joints = np.stack(self._joints)                     # (T, 3, n_joints)
+        for j, joint in enumerate(w.joint_names):
+            for k, what in enumerate(("q", "target", "torque")):
+                rec.send_columns(f"robot/joints/{joint}/{what}", indexes=index,
+                                 columns=rr.Scalars.columns(scalars=joints[:, k, j]))
+
+
+def _body_path(model, body_id: int) -> str:
+    import mujoco
+    name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, body_id) or f"body_{body_id}"
+    return f"world/{name}"
+
+
+def _rgba(model, g: int) -> np.ndarray:
+    mat = model.geom_matid[g]
+    rgba = model.mat_rgba[mat] if mat >= 0 else model.geom_rgba[g]
+    return (np.clip(rgba, 0, 1) * 255).astype(np.uint8)
+
+
+def _log_static_scene(rec, model, options: RecordingOptions) -> None:
+    """Every visual geom as a static primitive under its body; cameras as pinholes."""
+    import mujoco
+    G = mujoco.mjtGeom
+    rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+    for g in range(model.ngeom):
+        if model.geom_group[g] >= 3 or model.geom_rgba[g, 3] == 0:   # collision-only geoms
+            continue
+        body = model.geom_bodyid[g]
+        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or f"geom_{g}"
+        path = f"{_body_path(model, body)}/{name}" if body else f"world/{name}"
+        rec.log(path, rr.Transform3D(translation=model.geom_pos[g],
+                                     quaternion=quat_wxyz_to_xyzw(model.geom_quat[g])), static=True)
+        size, colour, kind = model.geom_size[g], _rgba(model, g), model.geom_type[g]
+        if kind == G.mjGEOM_PLANE:
+            half = [size[0] or 5.0, size[1] or 5.0, 0.001]
+            shape = rr.Boxes3D(half_sizes=[half], colors=[colour], fill_mode="solid")
+        elif kind == G.mjGEOM_SPHERE:
+            shape = rr.Ellipsoids3D(half_sizes=[[size[0]] * 3], colors=[colour], fill_mode="solid")
+        elif kind == G.mjGEOM_ELLIPSOID:
+            shape = rr.Ellipsoids3D(half_sizes=[size[:3]], colors=[colour], fill_mode="solid")
+        elif kind == G.mjGEOM_BOX:
+            shape = rr.Boxes3D(half_sizes=[size[:3]], colors=[colour], fill_mode="solid")
+        elif kind == G.mjGEOM_CAPSULE:
+            shape = rr.Capsules3D(lengths=[2 * size[1]], radii=[size[0]],
+                                  translations=[[0, 0, -size[1]]], colors=[colour])
+        elif kind == G.mjGEOM_CYLINDER:
+            shape = rr.Cylinders3D(lengths=[2 * size[1]], radii=[size[0]], colors=[colour],
+                                   fill_mode="solid")
+        elif kind == G.mjGEOM_MESH:
+            mesh = model.geom_dataid[g]
+            v0, nv = model.mesh_vertadr[mesh], model.mesh_vertnum[mesh]
+            f0, nf = model.mesh_faceadr[mesh], model.mesh_facenum[mesh]
+            shape = rr.Mesh3D(vertex_positions=model.mesh_vert[v0:v0 + nv],
+                              triangle_indices=model.mesh_face[f0:f0 + nf],
+                              albedo_factor=colour)
+        else:
+            continue
+        rec.log(path, shape, static=True)
+    for c in range(model.ncam):
+        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_CAMERA, c)
+        path = f"{_body_path(model, model.cam_bodyid[c])}/{name}"
+        rec.log(path, rr.Transform3D(translation=model.cam_pos[c],
+                                     quaternion=quat_wxyz_to_xyzw(model.cam_quat[c])), static=True)
+        rec.log(path, rr.Pinhole(fov_y=math.radians(model.cam_fovy[c]),
+                                 aspect_ratio=options.width / options.height,
+                                 camera_xyz=rr.ViewCoordinates.RUB, image_plane_distance=0.1),
+                static=True)
+
+
+def _log_properties(rec, result, options: RecordingOptions, frames: dict) -> None:
+    import cvxpy
+    import mujoco
+
+    import hri_sim
+    c = result.config
+    rec.send_property("session", rr.AnyValues(
+        goal=c.goal, seed=int(c.seed), seconds=float(c.seconds),
+        physics_hz=int(c.physics_hz), kinematic=bool(c.kinematic), backend=c.backend,
+        eyelids=bool(c.eyelids), human_gaze_switch_rate=float(c.human.gaze_switch_rate),
+        horizon=int(c.horizon), control_horizon=int(c.control_horizon),
+        eye_contact_tolerance_deg=float(c.eye_contact_tolerance_deg),
+        dt=float(result.signals.dt), control_steps=len(result.signals.robot_gaze),
+        render=bool(options.render), width=options.width, height=options.height,
+        fps=float(options.fps), sample_hz=float(options.sample_hz)))
+    rec.send_property("versions", rr.AnyValues(
+        hri_sim=hri_sim.__version__, mujoco=mujoco.__version__, cvxpy=cvxpy.__version__,
+        rerun_sdk=rr.__version__, numpy=np.__version__))
+    rec.send_blueprint(make_blueprint(render=options.render))
+    rec.send_property("complete", rr.AnyValues(frames=int(sum(frames.values()))))
+
+
+def make_blueprint(render: bool = True) -> rrb.Blueprint:
+    """The default layout: the cameras side by side, the 3D scene, the state and the
+    gaze signals aligned in time."""
+    cameras = [rrb.Spatial2DView(origin=f"cameras/{name}", name=name) for name in CAMERAS]
+    state = rrb.TimeSeriesView(name="interaction", origin="interaction",
+                               contents=["interaction/connection", "interaction/awkwardness"])
+    gaze = rrb.TimeSeriesView(name="gaze", contents=[
+        "robot/gaze_commanded", "robot/eye_contact", "human/gaze", "interaction/u3"])
+    scene = rrb.Spatial3DView(origin="world", name="3D scene")
+    top = rrb.Horizontal(*cameras) if render else rrb.Horizontal(scene)
+    middle = rrb.Horizontal(scene, rrb.Vertical(state, gaze), column_shares=[1, 2]) if render \
+        else rrb.Vertical(state, gaze)
+    return rrb.Blueprint(rrb.Vertical(top, middle, row_shares=[1, 2]), collapse_panels=True)

@@ -1,0 +1,148 @@
+"""Reading a session recording back (Rerun's chunk reader; no viewer) and
+recomputing the session's statistics from the recorded signals alone."""
+
+from __future__ import annotations
+
+import warnings
+from collections import defaultdict
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from hri_sim.errors import UserError
+from hri_sim.statistics import SessionSignals, summarize
+
+SCALARS = "Scalars:scalars"
+
+
+@dataclass
+class Series:
+    steps: list = field(default_factory=list)
+    sim_time_ns: list = field(default_factory=list)
+    values: list = field(default_factory=list)
+
+    def ordered(self) -> tuple[np.ndarray, np.ndarray, list]:
+        order = np.argsort(np.asarray(self.steps), kind="stable")
+        return (np.asarray(self.steps)[order], np.asarray(self.sim_time_ns)[order],
+                [self.values[i] for i in order])
+
+
+@dataclass
+class RecordingContents:
+    path: Path
+    properties: dict
+    series: dict[str, Series]
+    images: dict[str, int]
+    entities: set[str]
+    duration_s: float
+
+    def scalar(self, path: str) -> np.ndarray:
+        """A one-value-per-row series as an array in step order."""
+        if path not in self.series:
+            raise UserError(f"{self.path}: not a session recording (no {path})")
+        _, _, values = self.series[path].ordered()
+        return np.array([v[0] for v in values], dtype=float)
+
+
+def read_recording(path: str | Path) -> RecordingContents:
+    """Every scalar series, the properties and image counts of a recording."""
+    import rerun.chunk as rrc
+    path = Path(path)
+    if not path.is_file():
+        raise UserError(f"{path}: no such file")
+    # The reader warns about damaged files before failing on them; the error below
+    # is the one line the user gets.
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return _read(path, rrc)
+
+
+def _read(path: Path, rrc) -> RecordingContents:
+    series: dict[str, Series] = defaultdict(Series)
+    properties: dict[str, dict] = {}
+    images: dict[str, int] = defaultdict(int)
+    entities: set[str] = set()
+    last_ns = 0
+    try:
+        reader = rrc.RrdReader(path)
+        if not reader.recordings():
+            raise UserError(f"{path}: not a recording (no recording store in the file)")
+        for chunk in reader.stream():
+            entity = chunk.entity_path.lstrip("/")
+            batch = chunk.to_record_batch()
+            names = batch.schema.names
+            if entity.startswith("__properties/"):
+                key = entity.split("/", 1)[1]
+                properties[key] = {n: batch.column(n).to_pylist()[0] for n in names
+                                   if not n.startswith("rerun.")}
+                continue
+            if entity.startswith("__"):
+                continue
+            entities.add(entity)
+            if "sim_time" in names:
+                times = batch.column("sim_time").cast("int64").to_numpy()
+                if times.size:
+                    last_ns = max(last_ns, int(times.max()))
+            if entity.startswith("cameras/") and entity.endswith("/image"):
+                images[entity.split("/")[1]] += batch.num_rows
+            elif SCALARS in names and "step" in names:
+                s = series[entity]
+                s.steps.extend(batch.column("step").to_pylist())
+                s.sim_time_ns.extend(batch.column("sim_time").cast("int64").to_pylist())
+                s.values.extend(batch.column(SCALARS).to_pylist())
+    except UserError:
+        raise
+    except Exception as exc:  # noqa: BLE001 - the reader's errors are not typed
+        message = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise UserError(f"{path}: not a readable recording ({message})") from None
+    if "complete" not in properties:
+        raise UserError(f"{path}: truncated or unfinished recording (no 'complete' marker)")
+    return RecordingContents(path=path, properties={k: _unwrap(v) for k, v in properties.items()},
+                             series=dict(series), images=dict(images), entities=entities,
+                             duration_s=last_ns / 1e9)
+
+
+def _unwrap(values: dict) -> dict:
+    """AnyValues come back as one-element lists."""
+    return {k.split(":")[-1]: (v[0] if isinstance(v, list) and len(v) == 1 else v)
+            for k, v in values.items()}
+
+
+def signals_from_recording(contents: RecordingContents) -> SessionSignals:
+    c = contents
+    session = c.properties.get("session", {})
+    u = np.stack([c.scalar(f"interaction/u{i}") for i in range(5)], axis=1)
+    solve_ms = c.scalar("mpc/solve_ms") if "mpc/solve_ms" in c.series else np.array([])
+    return SessionSignals(
+        dt=float(session["dt"]), robot_gaze=c.scalar("robot/gaze_commanded"),
+        human_gaze=c.scalar("human/gaze"), eye_contact=c.scalar("robot/eye_contact"),
+        mutual_gaze=c.scalar("robot/mutual_gaze"),
+        x=np.stack([c.scalar("interaction/connection"), c.scalar("interaction/awkwardness")], axis=1),
+        u=u, blinks=c.scalar("robot/blinks"), solve_ms=solve_ms,
+        solver_failures=int(c.scalar("mpc/solver_failure").sum()),
+        deadline_misses=int(c.scalar("mpc/deadline_miss").sum()))
+
+
+#: Configuration fields of summary.json that the recording's properties carry.
+SESSION_FIELDS = ("goal", "seed", "seconds", "physics_hz", "kinematic", "backend", "eyelids",
+                  "human_gaze_switch_rate")
+
+
+def inspect_recording(path: str | Path) -> dict:
+    """The session statistics recomputed from a recording, and what the file holds."""
+    contents = read_recording(path)
+    session = contents.properties.get("session", {})
+    stats = summarize(signals_from_recording(contents))
+    summary = {k: session[k] for k in SESSION_FIELDS if k in session}
+    if summary.get("kinematic"):
+        summary["physics_hz"] = None
+    summary.update(stats)
+    return {"summary": summary,
+            "contents": {"file": str(contents.path),
+                         "size_mb": contents.path.stat().st_size / 1e6,
+                         "simulated_s": int(session.get("control_steps", 0)) * float(session.get("dt", 0.0)),
+                         "control_steps": int(session.get("control_steps", 0)),
+                         "entities": len(contents.entities),
+                         "frames": contents.images,
+                         "versions": contents.properties.get("versions", {})}}

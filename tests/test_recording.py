@@ -1,0 +1,137 @@
+"""Session recordings: what they hold, read back with Rerun's chunk reader."""
+
+import json
+import subprocess
+import sys
+
+import cv2
+import numpy as np
+import pytest
+import rerun.chunk as rrc
+
+from hri_sim.errors import UserError
+from hri_sim.recording import RecordingOptions, SessionRecorder, quat_wxyz_to_xyzw
+from hri_sim.recording_reader import inspect_recording, read_recording
+from hri_sim.session import SessionConfig, run_session
+from tests.conftest import REPO
+
+SECONDS, FPS = 12, 5
+
+
+@pytest.fixture(scope="module")
+def recorded(tmp_path_factory):
+    out = tmp_path_factory.mktemp("session")
+    run = subprocess.run([sys.executable, "-m", "hri_sim.cli", "session", "--seconds", str(SECONDS),
+                          "--seed", "4", "--fps", str(FPS), "--out", str(out)],
+                         capture_output=True, text=True, cwd=REPO, timeout=600)
+    assert run.returncode == 0, run.stderr
+    return out
+
+
+def test_inspect_recomputes_the_summary_from_the_recording(recorded):
+    summary = json.loads((recorded / "summary.json").read_text())
+    inspected = inspect_recording(recorded / "session.rrd")["summary"]
+    shared = set(summary) & set(inspected)
+    assert len(shared) >= 20
+    for key in shared:
+        if isinstance(summary[key], float):
+            assert inspected[key] == pytest.approx(summary[key], rel=1e-9, abs=1e-9), key
+        else:
+            assert inspected[key] == summary[key], key
+
+
+def test_the_recording_holds_frames_scene_signals_and_properties(recorded):
+    contents = read_recording(recorded / "session.rrd")
+    assert contents.images == {"left_eye": SECONDS * FPS, "human_view": SECONDS * FPS,
+                               "scene": SECONDS * FPS}
+    for entity in ("world/neck_pan_link", "world/neck_tilt_link/head", "world/left_eye_tilt_link/left_eye",
+                   "interaction/connection", "interaction/u3", "human/perceived_gaze",
+                   "robot/joints/neck_pan/torque", "robot/joints/left_upper_lid/target",
+                   "mpc/prediction/connection", "mpc/solve_ms"):
+        assert entity in contents.entities, entity
+    session = contents.properties["session"]
+    assert session["goal"] == "connection" and session["seed"] == 4 and session["fps"] == FPS
+    assert set(contents.properties["versions"]) >= {"mujoco", "cvxpy", "rerun_sdk", "hri_sim"}
+    # The prediction at each solve spans the horizon.
+    _, _, predictions = contents.series["mpc/prediction/connection"].ordered()
+    assert {len(p) for p in predictions} == {8}
+    assert rrc.RrdReader(recorded / "session.rrd").blueprints(), "no blueprint stored"
+
+
+def test_frames_are_jpeg_at_the_requested_size(recorded):
+    reader = rrc.RrdReader(recorded / "session.rrd")
+    for chunk in reader.stream():
+        if chunk.entity_path == "/cameras/left_eye/image":
+            batch = chunk.to_record_batch()
+            blob = bytes(batch.column("EncodedImage:blob").to_pylist()[0][0])
+            assert batch.column("EncodedImage:media_type").to_pylist()[0] == ["image/jpeg"]
+            frame = cv2.imdecode(np.frombuffer(blob, np.uint8), cv2.IMREAD_COLOR)
+            assert frame.shape == (240, 320, 3)
+            assert frame.std() > 5            # an image, not a blank
+            return
+    pytest.fail("no left_eye frame")
+
+
+def test_quaternions_go_from_wxyz_to_xyzw():
+    half = np.sqrt(0.5)
+    np.testing.assert_allclose(quat_wxyz_to_xyzw([half, 0, 0, half]), [0, 0, half, half])
+    np.testing.assert_allclose(quat_wxyz_to_xyzw(np.array([[1, 2, 3, 4]] * 2)), [[2, 3, 4, 1]] * 2)
+
+
+def test_an_interrupted_session_leaves_no_recording(tmp_path):
+    class Failing:
+        def __init__(self):
+            self.steps = 0
+
+        def advance(self, robot_looks, human_looks):
+            self.steps += 1
+            if self.steps == 5:
+                raise KeyboardInterrupt
+            from hri_sim.embodiment import StepOutcome
+            return StepOutcome(eye_contact=1.0, mutual_gaze=0.0, blinks_started=0)
+
+    with pytest.raises(KeyboardInterrupt):
+        run_session(SessionConfig(seconds=10, kinematic=True), body=Failing(),
+                    recorder=SessionRecorder(tmp_path / "session.rrd"))
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_kinematic_sessions_record_signals_without_images(tmp_path):
+    result = run_session(SessionConfig(seconds=10, seed=1, kinematic=True),
+                         recorder=SessionRecorder(tmp_path / "k.rrd", RecordingOptions(render=False)))
+    report = inspect_recording(tmp_path / "k.rrd")
+    assert report["contents"]["frames"] == {}
+    assert report["summary"]["robot_gaze_commanded"] == result.summary()["robot_gaze_commanded"]
+
+
+def truncated(tmp_path, source):
+    data = source.read_bytes()
+    path = tmp_path / "truncated.rrd"
+    path.write_bytes(data[: len(data) // 2])
+    return path
+
+
+@pytest.mark.parametrize("make, message", [
+    (lambda tmp, src: tmp / "missing.rrd", "no such file"),
+    (lambda tmp, src: (tmp / "text.rrd").write_text("not a recording") and tmp / "text.rrd",
+     "not a readable recording"),
+    (lambda tmp, src: (tmp / "empty.rrd").write_bytes(b"") or tmp / "empty.rrd", "recording"),
+    (truncated, "recording"),
+])
+def test_inspect_rejects_what_is_not_a_whole_recording(tmp_path, recorded, make, message):
+    path = make(tmp_path, recorded / "session.rrd")
+    with pytest.raises(UserError, match=message):
+        inspect_recording(path)
+    run = subprocess.run([sys.executable, "-m", "hri_sim.cli", "inspect", str(path)],
+                         capture_output=True, text=True, cwd=REPO, timeout=120)
+    assert run.returncode == 2
+    assert len(run.stderr.strip().splitlines()) == 1 and "Traceback" not in run.stderr
+
+
+def test_inspect_prints_json(recorded):
+    run = subprocess.run([sys.executable, "-m", "hri_sim.cli", "inspect", "--json",
+                          str(recorded / "session.rrd")], capture_output=True, text=True, cwd=REPO,
+                         timeout=120)
+    assert run.returncode == 0
+    report = json.loads(run.stdout)
+    assert report["contents"]["control_steps"] == SECONDS * 3
