@@ -1,5 +1,5 @@
 """One module per ``hri-sim`` subcommand, each with ``add_parser(subparsers)``."""
 
-from hri_sim.commands import bench, inspect, mpc, replay, session, study
+from hri_sim.commands import assist, bench, inspect, mpc, replay, session, study
 
-COMMANDS = (replay, mpc, session, inspect, study, bench)
+COMMANDS = (replay, mpc, session, inspect, study, assist, bench)

@@ -18,6 +18,12 @@ def _bench_session(args) -> int:
     return 0
 
 
+def _bench_assist(args) -> int:
+    from hri_sim.bench import assist
+    assist.run(seconds=args.seconds, time_limit_s=args.time_limit, objective=args.objective)
+    return 0
+
+
 def add_parser(sub) -> None:
     p = sub.add_parser("bench", help="benchmarks", description=__doc__.split("``: ")[1])
     targets = p.add_subparsers(dest="target", metavar="TARGET")
@@ -41,3 +47,13 @@ def add_parser(sub) -> None:
                    help="default: %(default)s")
     s.add_argument("--kinematic", action="store_true", help="no physics")
     s.set_defaults(run=_bench_session)
+
+    a = targets.add_parser("assist", help="assistive-robot MPC solve times, both cases and presets")
+    a.add_argument("--seconds", type=positive_float, default=30.0,
+                   help="closed-loop run per case and preset (default: %(default)s)")
+    a.add_argument("--time-limit", type=positive_float, default=0.15, metavar="S",
+                   help="SCIP's limit per solve (default: %(default)s)")
+    a.add_argument("--objective", choices=("norm", "quadratic"), default="norm",
+                   help="norm: sqrt(J), the controller's form; quadratic: J as written "
+                        "(slow; default: %(default)s)")
+    a.set_defaults(run=_bench_assist)

@@ -1,0 +1,117 @@
+"""The assistive run as a Rerun recording, and reading it back.
+
+Entity paths:
+
+* ``assist/state/<name>``  position, battery, carried, productivity, workload
+* ``assist/input/<name>``  u_move, u_charge, u_ipu, u_ido, u_wpu, u_wdo
+* ``assist/mpc/solve_ms``  wall time of each solve (at the step it planned from)
+* ``world/floor``, ``world/stations/inventory``, ``world/stations/work_station``
+  (static boxes), ``world/robot`` (a box moved by a translation per step),
+  ``world/robot/load`` (a bar whose height is what the robot carries)
+
+Timelines: ``step`` (sequence) and ``sim_time`` (duration, s). The recording's
+``summary`` property holds the case and preset.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from controllers.assistive.model import CARRIED, INPUT_NAMES, POSITION, STATE_NAMES
+from hri_sim.assist.world import AssistResult
+from hri_sim.atomic import atomic_path
+from hri_sim.errors import UserError
+
+APPLICATION_ID = "hri-sim-assist"
+SCALARS = "Scalars:scalars"
+ROBOT_SIZE = (0.6, 0.6, 0.5)
+
+
+def _times(rr, t: np.ndarray, steps: np.ndarray) -> list:
+    return [rr.TimeColumn("step", sequence=steps), rr.TimeColumn("sim_time", duration=t)]
+
+
+def write_recording(result: AssistResult, target: str | Path) -> None:
+    """Write the run's signals and a simple 3D scene to ``target`` (atomically)."""
+    import rerun as rr
+
+    p = result.params
+    steps = np.arange(len(result.t))
+    rec = rr.RecordingStream(APPLICATION_ID, recording_id=f"assist-{result.case}-{result.preset}",
+                             send_properties=True)
+    with atomic_path(target) as tmp:
+        rec.save(tmp)
+        rec.send_property("summary", rr.AnyValues(case=result.case, preset=result.preset,
+                                                  dt=p.dt, steps=int(result.steps)))
+        lo, hi = p.position_range
+        rec.log("world/floor", rr.Boxes3D(mins=[[lo, -1.0, -0.05]], sizes=[[hi - lo, 2.0, 0.05]],
+                                          colors=[[200, 200, 200]]), static=True)
+        rec.log("world/stations/inventory",
+                rr.Boxes3D(mins=[[lo, -0.8, 0.0]], sizes=[[p.inventory - lo, 1.6, 0.8]],
+                           colors=[[60, 170, 80]], labels=["inventory"]), static=True)
+        rec.log("world/stations/work_station",
+                rr.Boxes3D(mins=[[p.work_station, -0.8, 0.0]],
+                           sizes=[[hi - p.work_station, 1.6, 0.8]], colors=[[140, 80, 170]],
+                           labels=["work station"]), static=True)
+        half = np.array(ROBOT_SIZE) / 2
+        rec.log("world/robot", rr.Boxes3D(centers=[[0.0, 0.0, half[2]]], half_sizes=[half],
+                                          colors=[[230, 140, 30]], labels=["robot"]), static=True)
+        times = _times(rr, result.t, steps)
+        translation = np.zeros((len(steps), 3))
+        translation[:, 0] = result.x[:, POSITION]
+        rec.send_columns("world/robot", indexes=times,
+                         columns=rr.Transform3D.columns(translation=translation))
+        load = np.clip(result.x[:, CARRIED], 0.0, None)
+        centers = np.stack([np.zeros_like(load), np.zeros_like(load),
+                            ROBOT_SIZE[2] + load / 2], axis=1)
+        half_sizes = np.stack([np.full_like(load, 0.15), np.full_like(load, 0.15), load / 2],
+                              axis=1)
+        rec.send_columns("world/robot/load", indexes=times,
+                         columns=rr.Boxes3D.columns(centers=centers, half_sizes=half_sizes))
+        for i, name in enumerate(STATE_NAMES):
+            rec.send_columns(f"assist/state/{name}", indexes=times,
+                             columns=rr.Scalars.columns(scalars=result.x[:, i]))
+        for i, name in enumerate(INPUT_NAMES):
+            rec.send_columns(f"assist/input/{name}", indexes=times,
+                             columns=rr.Scalars.columns(scalars=result.u[:, i]))
+        solve_steps = np.array([s.step for s in result.solves])
+        rec.send_columns("assist/mpc/solve_ms",
+                         indexes=_times(rr, result.t[solve_steps], solve_steps),
+                         columns=rr.Scalars.columns(
+                             scalars=np.array([s.solve_ms for s in result.solves])))
+        rec.flush()
+        rec.disconnect()
+
+
+def read_scalars(path: str | Path) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """Every scalar series in a recording: entity -> (steps, values), in step order."""
+    import rerun.chunk as rrc
+
+    path = Path(path)
+    if not path.is_file():
+        raise UserError(f"{path}: no such file")
+    found: dict[str, tuple[list, list]] = {}
+    try:
+        for chunk in rrc.RrdReader(path).stream():
+            batch = chunk.to_record_batch()
+            names = batch.schema.names
+            if SCALARS not in names or "step" not in names:
+                continue
+            steps, values = found.setdefault(chunk.entity_path.lstrip("/"), ([], []))
+            steps.extend(batch.column("step").to_pylist())
+            values.extend(v[0] for v in batch.column(SCALARS).to_pylist())
+    except Exception as exc:  # noqa: BLE001 - the reader's errors are not typed
+        raise UserError(f"{path}: not a readable recording ({exc})") from None
+    out = {}
+    for entity, (steps, values) in found.items():
+        order = np.argsort(steps, kind="stable")
+        out[entity] = (np.asarray(steps)[order], np.asarray(values, dtype=float)[order])
+    return out
+
+
+def read_entities(path: str | Path) -> set[str]:
+    """The entity paths a recording holds."""
+    import rerun.chunk as rrc
+    return {chunk.entity_path.lstrip("/") for chunk in rrc.RrdReader(Path(path)).stream()}

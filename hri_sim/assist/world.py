@@ -1,0 +1,89 @@
+"""The assistive robot's world and closed loop: the plant, the MPC, and what happened.
+
+The loop, every control period (``control_horizon`` steps of ``dt``): the MPC
+plans from the current state; its first ``control_horizon`` inputs are applied
+to the plant one step at a time; the result records every state, input and solve.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from controllers.assistive import AssistiveMPC, AssistiveParams, check_state, plant_step
+from controllers.errors import InvalidInput
+
+
+@dataclass(frozen=True)
+class SolveRecord:
+    """One MPC solve: when, how long, how it ended."""
+
+    step: int
+    solve_ms: float
+    solver_ms: float | None
+    status: str
+    cost: float
+
+
+@dataclass
+class AssistResult:
+    """What one run produced: per-step arrays and per-solve records.
+
+    Row k of ``x`` is the state after step k (row 0 the initial state, at t = 0);
+    row k of ``u`` the input applied during step k (zeros in row 0), and of
+    ``delta`` the booleans the MPC decided for it.
+    """
+
+    params: AssistiveParams
+    case: str
+    preset: str
+    t: np.ndarray                     # (n+1,)
+    x: np.ndarray                     # (n+1, 5)
+    u: np.ndarray                     # (n+1, 6)
+    delta: dict[str, np.ndarray]      # name -> (n+1,) 0/1
+    solves: list[SolveRecord] = field(default_factory=list)
+    time_limit_s: float | None = None   # the MPC's per-solve limit
+
+    @property
+    def steps(self) -> int:
+        return len(self.t) - 1
+
+
+def steps_for(params: AssistiveParams, seconds: float) -> int:
+    """Whole steps of ``params.dt`` in ``seconds`` (at least one)."""
+    if not (isinstance(seconds, (int, float)) and math.isfinite(seconds) and seconds > 0):
+        raise InvalidInput(f"seconds: expected a positive number, got {seconds!r}")
+    return max(1, int(round(seconds / params.dt)))
+
+
+def run(params: AssistiveParams, x0, seconds: float, *, case: str = "custom",
+        preset: str = "custom", mpc: AssistiveMPC | None = None,
+        progress: Callable[[int, int], None] | None = None) -> AssistResult:
+    """Run the closed loop from ``x0`` for ``seconds`` of simulated time."""
+    x = check_state(params, x0)
+    n = steps_for(params, seconds)
+    mpc = mpc or AssistiveMPC(params)
+    xs = np.zeros((n + 1, 5))
+    us = np.zeros((n + 1, 6))
+    deltas = {name: np.zeros(n + 1, dtype=int) for name in ("bat", "is", "ws", "mp", "mn")}
+    xs[0] = x
+    solves: list[SolveRecord] = []
+    k = 0
+    while k < n:
+        plan = mpc.solve(x)
+        solves.append(SolveRecord(step=k, solve_ms=plan.solve_ms, solver_ms=plan.solver_ms,
+                                  status=plan.status, cost=plan.cost))
+        for i in range(min(params.control_horizon, n - k)):
+            x = plant_step(params, x, plan.u[i])
+            k += 1
+            xs[k], us[k] = x, plan.u[i]
+            for name, value in plan.delta.items():
+                deltas[name][k] = value[i]
+        if progress is not None:
+            progress(k, n)
+    t = np.arange(n + 1) * params.dt
+    return AssistResult(params=params, case=case, preset=preset, t=t, x=xs, u=us,
+                        delta=deltas, solves=solves, time_limit_s=mpc.time_limit_s)

@@ -1,0 +1,88 @@
+"""``hri-sim assist``: the paper's Scenario I, an assistive robot shuttling work
+between an inventory station and a person's work station under mixed-integer MPC.
+Writes DIR/trajectory.csv, DIR/summary.json, DIR/assist.png and DIR/assist.rrd."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+
+from controllers.assistive import CASES, PRESETS, STATE_NAMES
+from hri_sim.commands.options import positive_float
+
+
+def state_vector(text: str) -> tuple[float, ...]:
+    """Five comma-separated numbers: position, battery, carried, productivity, workload."""
+    parts = [p.strip() for p in text.split(",")]
+    if len(parts) != 5:
+        raise argparse.ArgumentTypeError(
+            f"expected 5 comma-separated numbers ({','.join(STATE_NAMES)}), got {text!r}")
+    try:
+        values = tuple(float(p) for p in parts)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected numbers, got {text!r}") from None
+    if not all(math.isfinite(v) for v in values):
+        raise argparse.ArgumentTypeError(f"expected finite numbers, got {text!r}")
+    return values
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("assist", help="Scenario I: the assistive robot's MPC and its world",
+                       description=__doc__.split("``: ")[1])
+    p.add_argument("--case", choices=sorted(CASES), required=True,
+                   help="a: the person starts without work; b: overworked, the battery low")
+    p.add_argument("--preset", choices=list(PRESETS), default="paper",
+                   help="paper: workload target 0.25; original-code: 0.15, as the 2016 code "
+                        "ran (default: %(default)s)")
+    p.add_argument("--seconds", type=positive_float, default=10.0,
+                   help="simulated time (default: %(default)s; the benchmark runs 30)")
+    p.add_argument("--state", type=state_vector, default=None, metavar="X,B,D,P,L",
+                   help="a custom initial state instead of the case's")
+    p.add_argument("--time-limit", type=positive_float, default=None, metavar="S",
+                   help="SCIP's limit per solve; its best plan is used (default: 0.15)")
+    p.add_argument("--no-recording", action="store_true", help="skip DIR/assist.rrd")
+    p.add_argument("--out", type=Path, default=None,
+                   help="output folder (default: logs/assist-CASE)")
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    from controllers.assistive import AssistiveMPC, case_state, check_state, preset
+    from controllers.assistive.mpc import DEFAULT_TIME_LIMIT_S
+    from hri_sim.assist.outputs import write_outputs
+    from hri_sim.assist.world import run as run_world, steps_for
+    from hri_sim.atomic import ensure_output_dir
+
+    params = preset(args.preset)
+    x0 = check_state(params, args.state if args.state is not None else case_state(args.case))
+    n = steps_for(params, args.seconds)
+    out = ensure_output_dir(args.out or Path("logs") / f"assist-{args.case}")
+    time_limit = args.time_limit if args.time_limit is not None else DEFAULT_TIME_LIMIT_S
+    mpc = AssistiveMPC(params, time_limit_s=time_limit)
+    tty = sys.stderr.isatty()
+
+    def progress(k: int, total: int) -> None:
+        if tty:
+            print(f"\rhri-sim assist: step {k}/{total}", end="", file=sys.stderr, flush=True)
+
+    result = run_world(params, x0, n * params.dt, case=args.case, preset=args.preset, mpc=mpc,
+                       progress=progress)
+    if tty:
+        print(file=sys.stderr)
+    for s in result.solves:
+        if s.status != "optimal":
+            print(f"hri-sim assist: solve at t={s.step * params.dt:.1f} s stopped at "
+                  f"{s.status} ({s.solve_ms:.0f} ms); its best plan was used", file=sys.stderr)
+    summ = write_outputs(result, out, recording=not args.no_recording)
+    charge = summ["first_charge"]
+    w = summ["workload"]["settled"]
+    print(f"case ({args.case}), preset {args.preset}, {summ['seconds']:g} s: first station "
+          f"{summ['first_station']}, first charge "
+          + (f"at {charge['t_s']:.1f} s (workload {charge['workload']:.2f})" if charge else "never")
+          + f", settled workload {w['min']:.2f}..{w['max']:.2f}; solves median "
+          f"{summ['solves']['median_ms']:.0f} ms, max {summ['solves']['max_ms']:.0f} ms")
+    print(f"wrote {out}/trajectory.csv, summary.json, assist.png"
+          + ("" if args.no_recording else ", assist.rrd"))
+    return 0

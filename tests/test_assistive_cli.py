@@ -1,0 +1,94 @@
+"""``hri-sim assist``: the files it writes (CSV, summary, figure, recording read
+back) agree with each other, and bad input is one line and a non-zero exit."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from controllers.assistive import INPUT_NAMES, STATE_NAMES, case_state
+from hri_sim.assist.outputs import read_trajectory_csv
+from hri_sim.assist.recording import read_entities, read_scalars
+from hri_sim.cli import main
+
+SECONDS = 3.0
+
+
+@pytest.fixture(scope="module")
+def outputs(tmp_path_factory):
+    out = tmp_path_factory.mktemp("assist-b")
+    code = main(["assist", "--case", "b", "--preset", "original-code", "--seconds", str(SECONDS),
+                 "--out", str(out)])
+    assert code == 0
+    return out
+
+
+def test_trajectory_csv_has_one_row_per_step_from_the_initial_state(outputs):
+    cols = read_trajectory_csv(outputs / "trajectory.csv")
+    assert list(cols) == ["t", *STATE_NAMES, *INPUT_NAMES]
+    n = int(round(SECONDS / 0.1))
+    assert np.allclose(cols["t"], np.arange(n + 1) * 0.1)
+    assert np.allclose([cols[name][0] for name in STATE_NAMES], case_state("b"))
+    assert all(cols[name][0] == 0 for name in INPUT_NAMES)
+
+
+def test_summary_matches_the_trajectory(outputs):
+    s = json.loads((outputs / "summary.json").read_text())
+    cols = read_trajectory_csv(outputs / "trajectory.csv")
+    assert s["case"] == "b" and s["preset"] == "original-code" and s["y_ref"][2] == 0.15
+    assert s["workload"]["min"] == pytest.approx(cols["workload"].min(), abs=1e-8)
+    assert s["workload"]["max"] == pytest.approx(0.9)
+    assert s["first_station"] == "work_station"
+    assert s["productivity"]["sign_changes"] >= 1
+    assert s["solves"]["n"] == int(np.ceil(SECONDS / 0.1 / 3))
+    assert 0 < s["solves"]["median_ms"] <= s["solves"]["max_ms"]
+    assert set(s["station_visits"]["counts"]) == {"inventory", "work_station"}
+
+
+def test_figure_is_a_png(outputs):
+    data = (outputs / "assist.png").read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20_000
+
+
+def test_recording_holds_the_trajectory_and_the_3d_scene(outputs):
+    rrd = outputs / "assist.rrd"
+    cols = read_trajectory_csv(outputs / "trajectory.csv")
+    scalars = read_scalars(rrd)
+    for name in STATE_NAMES:
+        steps, values = scalars[f"assist/state/{name}"]
+        assert steps.tolist() == list(range(len(cols["t"])))
+        assert np.allclose(values, cols[name], atol=1e-6)
+    steps, values = scalars["assist/input/u_wpu"]
+    assert np.allclose(values, cols["u_wpu"], atol=1e-6)
+    assert len(scalars["assist/mpc/solve_ms"][0]) == int(np.ceil(SECONDS / 0.1 / 3))
+    assert {"world/robot", "world/robot/load", "world/stations/inventory",
+            "world/stations/work_station"} <= read_entities(rrd)
+
+
+def test_no_partial_files_are_left(outputs):
+    assert sorted(p.name for p in outputs.iterdir()) == [
+        "assist.png", "assist.rrd", "summary.json", "trajectory.csv"]
+
+
+@pytest.mark.parametrize("args,message", [
+    (["--case", "c"], "invalid choice"),
+    (["--case", "a", "--preset", "fancy"], "invalid choice"),
+    (["--case", "a", "--seconds", "0"], "positive"),
+    (["--case", "a", "--seconds", "-3"], "positive"),
+    (["--case", "a", "--seconds", "nan"], "positive"),
+    (["--case", "a", "--state", "5,0.5,1.5,0,0"], "carried: expected 0..1"),
+    (["--case", "a", "--state", "5,0.5,0.2,0"], "5 comma-separated"),
+    (["--case", "a", "--state", "12,0.5,0.2,0,0"], "position: expected 0..10"),
+    ([], "required: --case"),
+])
+def test_bad_input_is_one_line_and_exit_2(tmp_path, args, message):
+    proc = subprocess.run([sys.executable, "-m", "hri_sim.cli", "assist", *args,
+                           "--out", str(tmp_path / "out")], capture_output=True, text=True)
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0], proc.stderr
+    assert not (tmp_path / "out").exists()
