@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 from scipy import stats
@@ -25,8 +26,12 @@ def describe(values) -> dict:
 def compare(a, b) -> dict:
     """Welch's t, Mann-Whitney U (two-sided) and Cohen's d (pooled SD) of a against b."""
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-    welch = stats.ttest_ind(a, b, equal_var=False)
-    mwu = stats.mannwhitneyu(a, b, alternative="two-sided")
+    with warnings.catch_warnings():
+        # Tiny or constant samples (a 2-participant pilot, a statistic that is 0 for
+        # everyone) make scipy warn; the undefined results are reported as null.
+        warnings.simplefilter("ignore", RuntimeWarning)
+        welch = stats.ttest_ind(a, b, equal_var=False)
+        mwu = stats.mannwhitneyu(a, b, alternative="two-sided")
     pooled = math.sqrt(((a.size - 1) * a.var(ddof=1) + (b.size - 1) * b.var(ddof=1))
                        / (a.size + b.size - 2))
     d = float((a.mean() - b.mean()) / pooled) if pooled > 0 else math.nan

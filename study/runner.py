@@ -9,6 +9,7 @@ mixed in.
 from __future__ import annotations
 
 import json
+import logging
 import os
 import shutil
 import sys
@@ -23,16 +24,27 @@ from study.design import Participant, StudyDesign, participants
 ENGINES = ("local", "ray")
 
 
+RECORD_CHOICES = ("none", "first", "all")
+
+
 def run_participant(participant: dict, kinematic: bool,
-                    model_changes: tuple[tuple[str, float], ...] = ()) -> dict:
-    """One participant's session; returns its row (traits and every summary statistic)."""
+                    model_changes: tuple[tuple[str, float], ...] = (),
+                    recording: str | None = None) -> dict:
+    """One participant's session; returns its row (traits and every summary statistic).
+
+    recording: a path for the session's .rrd (written atomically), or None.
+    """
     from hri_sim.human import HumanTraits
     from hri_sim.session import SessionConfig, run_session
     config = SessionConfig(goal=participant["condition"], seconds=participant["seconds"],
                            seed=participant["seed"], kinematic=kinematic,
                            human=HumanTraits(gaze_switch_rate=participant["gaze_switch_rate"]),
                            model_changes=model_changes)
-    summary = run_session(config).summary()
+    recorder = None
+    if recording is not None:
+        from hri_sim.recording import RecordingOptions, SessionRecorder
+        recorder = SessionRecorder(recording, RecordingOptions(render=not kinematic))
+    summary = run_session(config, recorder=recorder).summary()
     # The condition is the session's goal; the trait is in human_gaze_switch_rate.
     return {"participant": participant["id"], "condition": summary.pop("goal"), **summary}
 
@@ -72,12 +84,25 @@ def _done(out: Path, p: Participant) -> dict | None:
     return row if row.get("participant") == p.id else None
 
 
+def recording_paths(people: list[Participant], out: Path, record: str) -> dict[str, str]:
+    """Which participants are recorded: none, the first of each condition, or all."""
+    if record not in RECORD_CHOICES:
+        raise UserError(f"record: expected one of {', '.join(RECORD_CHOICES)}, got {record!r}")
+    if record == "none":
+        return {}
+    chosen = people if record == "all" else \
+        [next(p for p in people if p.condition == c) for c in dict.fromkeys(p.condition for p in people)]
+    (out / "recordings").mkdir(exist_ok=True)
+    return {p.id: str(out / "recordings" / f"{p.id}-{p.condition}.rrd") for p in chosen}
+
+
 def run_study(design: StudyDesign, out: Path, workers: int | None = None, engine: str = "local",
-              progress: bool = True) -> list[dict]:
+              progress: bool = True, record: str = "none") -> list[dict]:
     """Run every participant not yet finished; returns all rows in participant order."""
     if engine not in ENGINES:
         raise UserError(f"engine: expected one of {', '.join(ENGINES)}, got {engine!r}")
     people = participants(design)
+    recordings = recording_paths(people, out, record)
     rows = {p.id: row for p in people if (row := _done(out, p)) is not None}
     todo = [p for p in people if p.id not in rows]
     bar = _progress(len(people), len(rows), enabled=progress)
@@ -87,34 +112,41 @@ def run_study(design: StudyDesign, out: Path, workers: int | None = None, engine
         rows[row["participant"]] = row
         bar.update(1)
 
-    if todo:
+    jobs = [(asdict(p), design.kinematic, (), recordings.get(p.id)) for p in todo]
+    if jobs:
         if engine == "ray":
-            _run_on_ray(todo, design.kinematic, finished)
+            _run_on_ray(jobs, finished)
         elif (workers or 1) == 1:
-            for p in todo:
-                finished(run_participant(asdict(p), design.kinematic))
+            for job in jobs:
+                finished(run_participant(*job))
         else:
             with ProcessPoolExecutor(max_workers=workers) as pool:
-                futures = [pool.submit(run_participant, asdict(p), design.kinematic) for p in todo]
+                futures = [pool.submit(run_participant, *job) for job in jobs]
                 for future in as_completed(futures):
                     finished(future.result())
     bar.close()
     return [rows[p.id] for p in people]
 
 
-def _run_on_ray(todo: list[Participant], kinematic: bool, finished) -> None:
+def _run_on_ray(jobs: list[tuple], finished) -> None:
     try:
         import ray
     except ImportError:
         raise UserError("--engine ray: Ray is not installed (pip install 'hri-sim[ray]')") from None
-    if not ray.is_initialized():
+    started_here = not ray.is_initialized()
+    if started_here:
+        # RAY_ADDRESS names a running cluster; without it Ray starts a local one.
         ray.init(address=os.environ.get("RAY_ADDRESS"), log_to_driver=False,
-                 include_dashboard=False)
-    remote = ray.remote(run_participant)
-    pending = [remote.remote(asdict(p), kinematic) for p in todo]
-    while pending:
-        ready, pending = ray.wait(pending, num_returns=1)
-        finished(ray.get(ready[0]))
+                 include_dashboard=False, logging_level=logging.WARNING)
+    try:
+        remote = ray.remote(run_participant)
+        pending = [remote.remote(*job) for job in jobs]
+        while pending:
+            ready, pending = ray.wait(pending, num_returns=1)
+            finished(ray.get(ready[0]))
+    finally:
+        if started_here:
+            ray.shutdown()
 
 
 def default_workers() -> int:

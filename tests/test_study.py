@@ -68,6 +68,15 @@ def test_results_are_the_same_whatever_the_worker_count(tmp_path):
     assert deterministic_rows(one) == deterministic_rows(two)
 
 
+def test_results_are_the_same_on_a_ray_cluster(tmp_path):
+    design = StudyDesign(participants=6, seed=2, kinematic=True, seconds=(20.0, 30.0))
+    local = run_study(design, prepare_output(tmp_path / "local", design, False), workers=2,
+                      progress=False)
+    on_ray = run_study(design, prepare_output(tmp_path / "ray", design, False), engine="ray",
+                       progress=False)
+    assert deterministic_rows(local) == deterministic_rows(on_ray)
+
+
 def test_a_killed_study_resumes_to_exactly_the_uninterrupted_results(tmp_path):
     args = ["study", "--participants", "160", "--seconds", "60-90", "--seed", "5", "--kinematic",
             "--workers", "1", "--quiet"]
@@ -146,3 +155,19 @@ def test_kinematic_gaze_statistics_stay_in_their_bands():
 ], ids=lambda c: f"{c[0][0]}={c[0][1]}")
 def test_a_broken_model_leaves_the_bands(changes):
     assert band_failures(small_study(seed=0, kinematic=True, model_changes=changes)) != []
+
+
+@pytest.mark.parametrize("record, expected", [("none", 0), ("first", 2), ("all", 4)])
+def test_study_records_the_sessions_it_is_asked_to(tmp_path, record, expected):
+    from hri_sim.recording_reader import inspect_recording
+    design = StudyDesign(participants=4, seed=1, kinematic=True, seconds=(10.0, 12.0))
+    out = prepare_output(tmp_path / "s", design, False)
+    rows = run_study(design, out, workers=1, progress=False, record=record)
+    files = sorted((out / "recordings").glob("*.rrd")) if (out / "recordings").exists() else []
+    assert len(files) == expected
+    if record == "first":
+        assert {f.stem.split("-")[1] for f in files} == {"connection", "awkward"}
+    for f in files:
+        participant = f.stem.split("-")[0]
+        row = next(r for r in rows if r["participant"] == participant)
+        assert inspect_recording(f)["summary"]["robot_gaze_commanded"] == row["robot_gaze_commanded"]

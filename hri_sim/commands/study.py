@@ -36,6 +36,9 @@ def add_parser(sub) -> None:
     p.add_argument("--engine", choices=("local", "ray"), default="local",
                    help="local processes, or a Ray cluster at RAY_ADDRESS (default: %(default)s)")
     p.add_argument("--kinematic", action="store_true", help="sessions without physics")
+    p.add_argument("--record", choices=("none", "first", "all"), default="none",
+                   help="session recordings in DIR/recordings: none, the first participant of "
+                        "each condition, or all (default: %(default)s)")
     p.add_argument("--out", type=Path, default=None, help="default: logs/study-SEED")
     p.add_argument("--overwrite", action="store_true",
                    help="replace the results of a different study in --out")
@@ -52,7 +55,7 @@ def run(args) -> int:
                          seconds=args.seconds, seed=args.seed, kinematic=args.kinematic)
     out = prepare_output(args.out or Path("logs") / f"study-{args.seed}", design, args.overwrite)
     rows = run_study(design, out, workers=args.workers or default_workers(), engine=args.engine,
-                     progress=not args.quiet)
+                     progress=not args.quiet, record=args.record)
     summary = write_outputs(design, rows, out)
     for c in conditions:
         s = summary["conditions"][c]
