@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tests.assistive_runs import VARIANT_SECONDS, closed_loop
+from tests.assistive_runs import VARIANT_SECONDS, closed_loop  # noqa: F401 (fixture)
 from controllers.assistive.model import BATTERY, CARRIED, POSITION
 from hri_sim.assist.stats import (check_behaviour, check_case_a, check_case_b, check_invariants,
                                   first_charge, summary)
@@ -16,12 +16,12 @@ RUNS = [("a", "paper"), ("a", "original-code"), ("b", "paper"), ("b", "original-
 
 
 @pytest.mark.parametrize("case,preset", RUNS)
-def test_resolved_model_tells_the_papers_story(case, preset):
+def test_resolved_model_tells_the_papers_story(closed_loop, case, preset):
     assert check_behaviour(closed_loop(case, preset)) == []
 
 
 @pytest.mark.parametrize("case,preset", RUNS)
-def test_robot_first_reaches_the_work_station(case, preset):
+def test_robot_first_reaches_the_work_station(closed_loop, case, preset):
     assert summary(closed_loop(case, preset))["first_station"] == "work_station"
 
 
@@ -33,7 +33,7 @@ FIRST_CHARGE = {
 
 
 @pytest.mark.parametrize("case,preset", RUNS)
-def test_first_charge_time_and_workload(case, preset):
+def test_first_charge_time_and_workload(closed_loop, case, preset):
     charge = first_charge(closed_loop(case, preset))
     t_s, workload = FIRST_CHARGE[(case, preset)]
     assert charge["t_s"] == pytest.approx(t_s, abs=0.35)
@@ -49,14 +49,14 @@ SETTLED = {
 
 
 @pytest.mark.parametrize("case,preset", RUNS)
-def test_settled_workload_band_per_preset(case, preset):
+def test_settled_workload_band_per_preset(closed_loop, case, preset):
     s = summary(closed_loop(case, preset))["workload"]["settled"]
     lo, hi = SETTLED[(case, preset)]
     assert lo <= s["min"] and s["max"] <= hi, s
 
 
 @pytest.mark.parametrize("case,preset", RUNS)
-def test_battery_never_below_threshold_and_rises_only_at_the_inventory(case, preset):
+def test_battery_never_below_threshold_and_rises_only_at_the_inventory(closed_loop, case, preset):
     r = closed_loop(case, preset)
     p, x = r.params, r.x
     assert x[:, BATTERY].min() >= p.battery_threshold
@@ -65,7 +65,7 @@ def test_battery_never_below_threshold_and_rises_only_at_the_inventory(case, pre
 
 
 @pytest.mark.parametrize("case,preset", RUNS)
-def test_carried_amount_changes_only_at_a_station(case, preset):
+def test_carried_amount_changes_only_at_a_station(closed_loop, case, preset):
     r = closed_loop(case, preset)
     p, x = r.params, r.x
     changed = np.abs(np.diff(x[:, CARRIED])) > 1e-6
@@ -76,12 +76,12 @@ def test_carried_amount_changes_only_at_a_station(case, preset):
 
 
 @pytest.mark.parametrize("preset", ["paper", "original-code"])
-def test_case_a_productivity_never_negative(preset):
+def test_case_a_productivity_never_negative(closed_loop, preset):
     assert summary(closed_loop("a", preset))["productivity"]["min"] >= -1e-6
 
 
 @pytest.mark.parametrize("preset", ["paper", "original-code"])
-def test_case_b_takes_work_away_before_charging(preset):
+def test_case_b_takes_work_away_before_charging(closed_loop, preset):
     s = summary(closed_loop("b", preset))
     assert s["productivity"]["min"] < -0.3
     assert s["productivity"]["first_negative_s"] < s["first_charge"]["t_s"]
@@ -96,13 +96,13 @@ def test_case_b_takes_work_away_before_charging(preset):
     # Bounds on x(k) .. x(k+p-1): the robot parks at the work station.
     ("a", "original-bounds", "settled workload"),
 ])
-def test_variant_fails_the_behaviour_checks(case, variant, expected, preset):
+def test_variant_fails_the_behaviour_checks(closed_loop, case, variant, expected, preset):
     result = closed_loop(case, preset, variant, VARIANT_SECONDS)
     failures = {"a": check_case_a, "b": check_case_b}[case](result)
     assert any(expected in f for f in failures), failures
 
 
-def test_original_bounds_park_at_the_work_station_and_drain_the_battery():
+def test_original_bounds_park_at_the_work_station_and_drain_the_battery(closed_loop):
     r = closed_loop("a", "paper", "original-bounds", VARIANT_SECONDS)
     last = r.x[len(r.t) // 2:]
     assert np.mean(last[:, POSITION] >= r.params.work_station) > 0.6

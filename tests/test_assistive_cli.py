@@ -74,7 +74,7 @@ def test_no_partial_files_are_left(outputs):
         "assist.png", "assist.rrd", "summary.json", "trajectory.csv"]
 
 
-@pytest.mark.parametrize("args,message", [
+BAD_INPUT = [
     (["--case", "c"], "invalid choice"),
     (["--case", "a", "--preset", "fancy"], "invalid choice"),
     (["--case", "a", "--seconds", "0"], "positive"),
@@ -84,11 +84,24 @@ def test_no_partial_files_are_left(outputs):
     (["--case", "a", "--state", "5,0.5,0.2,0"], "5 comma-separated"),
     (["--case", "a", "--state", "12,0.5,0.2,0,0"], "position: expected 0..10"),
     ([], "required: --case"),
-])
-def test_bad_input_is_one_line_and_exit_2(tmp_path, args, message):
+]
+
+
+@pytest.mark.parametrize("args,message", BAD_INPUT)
+def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, args, message):
+    try:
+        code = main(["assist", *args, "--out", str(tmp_path / "out")])
+    except SystemExit as exc:          # argparse's usage errors
+        code = exc.code
+    assert code == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0], lines
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("args,message", [BAD_INPUT[2], BAD_INPUT[5]])
+def test_bad_input_from_the_shell_has_no_traceback(tmp_path, args, message):
     proc = subprocess.run([sys.executable, "-m", "hri_sim.cli", "assist", *args,
                            "--out", str(tmp_path / "out")], capture_output=True, text=True)
     assert proc.returncode == 2
-    lines = proc.stderr.strip().splitlines()
-    assert len(lines) == 1 and message in lines[0], proc.stderr
-    assert not (tmp_path / "out").exists()
+    assert proc.stderr.count("\n") == 1 and message in proc.stderr, proc.stderr
