@@ -42,6 +42,20 @@ KINEMATIC_BANDS = {
 KINEMATIC_CONNECTION_MARGIN = 10.0
 
 
+# Physics mode makes the same decisions for the same seeds (perception is ground
+# truth, and the plant is the model's), so its bands add what physics measures.
+# Over study seeds 0..7 of the physics small study:
+#   realised eye contact  connection 0.804 +- 0.010 (0.789..0.814)  awkward 0.623 +- 0.091 (0.479..0.786)
+#   commanded - realised  connection 0.0045..0.0050                 awkward 0.0025..0.0030
+# (the head's lag: contact lost while the eyes arrive and leave, ~15 ms a switch).
+PHYSICS_BANDS = {
+    ("connection", "robot_eye_contact_realised"): (0.74, 0.85),
+    ("awkward", "robot_eye_contact_realised"): (0.33, 0.90),
+}
+#: commanded minus realised eye contact: the lag, never a gain.
+PHYSICS_LAG_BANDS = {"connection": (0.001, 0.015), "awkward": (0.0005, 0.010)}
+
+
 def small_study(seed: int = 0, kinematic: bool = True,
                 model_changes: tuple[tuple[str, float], ...] = ()) -> dict:
     """Run the small study in this process and return its summary statistics."""
@@ -50,10 +64,11 @@ def small_study(seed: int = 0, kinematic: bool = True,
     return analyse(rows, design.conditions)
 
 
-def band_failures(summary: dict, bands: dict = KINEMATIC_BANDS,
+def band_failures(summary: dict, physics: bool = False,
                   margin: float = KINEMATIC_CONNECTION_MARGIN) -> list[str]:
     """What is outside its band (empty when everything is in)."""
     failures = []
+    bands = {**KINEMATIC_BANDS, **(PHYSICS_BANDS if physics else {})}
     for (condition, measure), (low, high) in bands.items():
         value = summary["conditions"][condition][measure]["mean"]
         if not low <= value <= high:
@@ -62,6 +77,12 @@ def band_failures(summary: dict, bands: dict = KINEMATIC_BANDS,
     gap = per["connection"]["final_connection"]["mean"] - per["awkward"]["final_connection"]["mean"]
     if gap < margin:
         failures.append(f"final connection, connection minus awkward = {gap:.1f} < {margin}")
+    if physics:
+        for condition, (low, high) in PHYSICS_LAG_BANDS.items():
+            lag = (per[condition]["robot_gaze_commanded"]["mean"]
+                   - per[condition]["robot_eye_contact_realised"]["mean"])
+            if not low <= lag <= high:
+                failures.append(f"{condition} commanded - realised = {lag:.4f}, band {low}..{high}")
     return failures
 
 
@@ -77,6 +98,12 @@ def measure(seeds: int, kinematic: bool) -> None:
             per["connection"]["robot_gaze_commanded"]["mean"] - per["awkward"]["robot_gaze_commanded"]["mean"])
         values.setdefault("final connection gap", []).append(
             per["connection"]["final_connection"]["mean"] - per["awkward"]["final_connection"]["mean"])
+        if not kinematic:
+            for condition in ("connection", "awkward"):
+                realised = per[condition]["robot_eye_contact_realised"]["mean"]
+                commanded = per[condition]["robot_gaze_commanded"]["mean"]
+                values.setdefault(f"{condition} realised", []).append(realised)
+                values.setdefault(f"{condition} commanded - realised", []).append(commanded - realised)
     for name, v in values.items():
         a = np.array(v)
         print(f"{name:<40} mean {a.mean():8.3f}  sd {a.std(ddof=1):7.3f}  "

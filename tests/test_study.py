@@ -147,6 +147,15 @@ def test_kinematic_gaze_statistics_stay_in_their_bands():
     assert band_failures(small_study(seed=0, kinematic=True)) == []
 
 
+def test_physics_gaze_statistics_stay_in_their_bands():
+    assert band_failures(small_study(seed=0, kinematic=False), physics=True) == []
+
+
+def test_a_flipped_switching_gain_leaves_the_physics_bands():
+    broken = small_study(seed=0, kinematic=False, model_changes=(("gamma14_scale", -1.0),))
+    assert band_failures(broken, physics=True) != []
+
+
 @pytest.mark.parametrize("changes", [
     (("gamma14_scale", -1.0),),        # switching rewarded where it should cost, and back
     (("gamma13", 1.0),),               # staring half as awkward

@@ -1,6 +1,15 @@
-"""``hri-sim bench session``: wall time of whole sessions (median of several runs)."""
+"""``hri-sim bench session``: wall time of whole sessions (median of several runs).
+
+Without ``--render`` a session runs without a recorder (physics, control, MPC);
+with it, the session records as ``hri-sim session`` does (three cameras, the 3D
+scene, all signals) and the recording's size and ``inspect`` time are reported.
+"""
 
 from __future__ import annotations
+
+import tempfile
+import time
+from pathlib import Path
 
 import numpy as np
 
@@ -8,16 +17,38 @@ from hri_sim.bench.machine import describe_machine
 
 
 def run(seconds: float = 90.0, runs: int = 5, kinematic: bool = False, goal: str = "connection",
-        out=print) -> dict:
+        render: bool = False, out=print) -> dict:
+    from hri_sim.recording import RecordingOptions, SessionRecorder
+    from hri_sim.recording_reader import inspect_recording
     from hri_sim.session import SessionConfig, run_session
     out(f"machine: {describe_machine()}")
     mode = "kinematic" if kinematic else "physics"
-    out(f"{runs} sessions of {seconds:g} s simulated, goal {goal}, {mode}, seeds 0..{runs - 1}")
-    walls = []
-    for seed in range(runs):
-        result = run_session(SessionConfig(goal=goal, seconds=seconds, seed=seed, kinematic=kinematic))
-        walls.append(result.wall_s)
-        out(f"  seed {seed}: {result.wall_s:.3f} s wall, {seconds / result.wall_s:.1f}x real time")
+    what = "recorded, 3 cameras at 10 fps 320x240" if render else "no recording"
+    out(f"{runs} sessions of {seconds:g} s simulated, goal {goal}, {mode}, {what}, seeds 0..{runs - 1}")
+    walls, sizes, inspects = [], [], []
+    with tempfile.TemporaryDirectory() as tmp:
+        for seed in range(runs):
+            config = SessionConfig(goal=goal, seconds=seconds, seed=seed, kinematic=kinematic)
+            path = Path(tmp) / f"s{seed}.rrd"
+            recorder = SessionRecorder(path, RecordingOptions(render=not kinematic)) if render else None
+            t0 = time.perf_counter()
+            run_session(config, recorder=recorder)
+            walls.append(time.perf_counter() - t0)
+            line = f"  seed {seed}: {walls[-1]:.3f} s wall, {seconds / walls[-1]:.1f}x real time"
+            if render:
+                sizes.append(path.stat().st_size / 1e6)
+                t1 = time.perf_counter()
+                inspect_recording(path)
+                inspects.append(time.perf_counter() - t1)
+                line += (f", {sizes[-1]:.1f} MB ({sizes[-1] * 60 / seconds:.1f} MB per simulated "
+                         f"minute), inspect {inspects[-1]:.2f} s")
+            out(line)
     median = float(np.median(walls))
     out(f"median: {median:.3f} s wall for {seconds:g} s simulated = {seconds / median:.1f}x real time")
-    return {"median_wall_s": median, "realtime_factor": seconds / median}
+    result = {"median_wall_s": median, "realtime_factor": seconds / median}
+    if render:
+        result.update(mb_per_minute=float(np.median(sizes)) * 60 / seconds,
+                      inspect_s=float(np.median(inspects)))
+        out(f"median recording: {result['mb_per_minute']:.1f} MB per simulated minute; "
+            f"median inspect: {result['inspect_s']:.2f} s")
+    return result

@@ -14,7 +14,14 @@ def _bench_mpc(args) -> int:
 
 def _bench_session(args) -> int:
     from hri_sim.bench import session
-    session.run(seconds=args.seconds, runs=args.runs, kinematic=args.kinematic, goal=args.goal)
+    session.run(seconds=args.seconds, runs=args.runs, kinematic=args.kinematic, goal=args.goal,
+                render=args.render)
+    return 0
+
+
+def _bench_study(args) -> int:
+    from hri_sim.bench import study
+    study.run(participants=args.participants, kinematic=args.kinematic, workers=args.workers)
     return 0
 
 
@@ -46,7 +53,17 @@ def add_parser(sub) -> None:
     s.add_argument("--goal", choices=("connection", "awkward"), default="connection",
                    help="default: %(default)s")
     s.add_argument("--kinematic", action="store_true", help="no physics")
+    s.add_argument("--render", action="store_true",
+                   help="record as `hri-sim session` does: cameras, 3D scene, signals")
     s.set_defaults(run=_bench_session)
+
+    st = targets.add_parser("study", help="wall time of a whole study without recordings")
+    st.add_argument("--participants", type=int_in(2, 100_000), default=48,
+                    help="default: %(default)s")
+    st.add_argument("--kinematic", action="store_true", help="sessions without physics")
+    st.add_argument("--workers", type=int_in(1, 1024), default=None,
+                    help="local processes (default: one per core)")
+    st.set_defaults(run=_bench_study)
 
     a = targets.add_parser("assist", help="assistive-robot MPC solve times, both cases and presets")
     a.add_argument("--seconds", type=positive_float, default=30.0,
