@@ -10,7 +10,7 @@ from controllers.assistive import AssistiveMPC, case_state, check_state, plant_s
 from controllers.assistive.model import (BATTERY, CARRIED, CHARGE, INV_DROPOFF, INV_PICKUP, MOVE,
                                          POSITION, PRODUCTIVITY, WORKLOAD, WS_DROPOFF, WS_PICKUP,
                                          AssistiveParams)
-from controllers.errors import InvalidInput
+from controllers.errors import InvalidInput, SolverTimeout
 
 LIMIT = 5.0
 
@@ -121,3 +121,44 @@ def test_infeasible_start_states_are_rejected_by_name(state, field):
 def test_bad_parameters_are_rejected_by_name(kwargs, field):
     with pytest.raises(InvalidInput, match=field):
         AssistiveParams(**kwargs)
+
+
+class _TimesOutEveryOther:
+    """An MPC whose every second solve finds no plan in time."""
+
+    def __init__(self, params):
+        self.inner = AssistiveMPC(params, time_limit_s=LIMIT)
+        self.time_limit_s = LIMIT
+        self.calls = 0
+
+    def solve(self, x0):
+        self.calls += 1
+        if self.calls % 2 == 0:
+            raise SolverTimeout("no plan (test)")
+        return self.inner.solve(x0)
+
+
+def test_a_solve_without_a_plan_falls_back_on_the_previous_plan():
+    from hri_sim.assist.world import run
+    params = preset("paper")
+    fake = _TimesOutEveryOther(params)
+    result = run(params, case_state("a"), 1.5, mpc=fake)
+    statuses = [s.status for s in result.solves]
+    assert "timeout_fallback" in statuses
+    # The fallback applies the plan's two remaining steps; the world stays valid.
+    fallback = statuses.index("timeout_fallback")
+    assert result.solves[fallback + 1].step - result.solves[fallback].step == 2
+    assert np.all(result.x[:, CARRIED] >= -1e-6) and np.all(result.x[:, WORKLOAD] >= -1e-6)
+
+
+def test_two_solves_in_a_row_without_a_plan_fail():
+    from hri_sim.assist.world import run
+
+    class Never:
+        time_limit_s = LIMIT
+
+        def solve(self, x0):
+            raise SolverTimeout("no plan (test)")
+
+    with pytest.raises(SolverTimeout):
+        run(preset("paper"), case_state("a"), 1.0, mpc=Never())

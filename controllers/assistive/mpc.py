@@ -141,7 +141,7 @@ class AssistiveMPC:
             cost = cp.sum_squares(error)
         self.problem = cp.Problem(cp.Minimize(cost), cons)
         self._x, self._u = x, u
-        self._delta = {"bat": bat, "is": at_is, "ws": at_ws, "mp": mp, "mn": mn}
+        self._delta = dict(zip(BOOLEANS, (bat, at_is, at_ws, mp, mn)))
 
     def solve(self, x0) -> Plan:
         """Plan from the current state x(k) (5 numbers)."""

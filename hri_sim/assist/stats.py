@@ -29,6 +29,11 @@ CHARGE_WORKLOAD_BANDS: dict[str, tuple[float, float]] = {
 }
 
 
+def _time(t) -> float:
+    """A time for the summary: k * dt without its floating-point tail."""
+    return round(float(t), 6)
+
+
 def station_at(params: AssistiveParams, position: np.ndarray) -> np.ndarray:
     """Per row: "inventory", "work_station" or "" (between)."""
     pos = np.asarray(position)
@@ -45,8 +50,8 @@ def station_visits(result: AssistResult) -> list[dict]:
     for k in range(len(where) + 1):
         here = where[k] if k < len(where) else ""
         if start is not None and here != where[start]:
-            visits.append({"station": str(where[start]), "arrive_s": float(result.t[start]),
-                           "leave_s": float(result.t[k - 1])})
+            visits.append({"station": str(where[start]), "arrive_s": _time(result.t[start]),
+                           "leave_s": _time(result.t[k - 1])})
             start = None
         if start is None and here:
             start = k
@@ -59,7 +64,7 @@ def first_charge(result: AssistResult) -> dict | None:
     if rows.size == 0:
         return None
     k = int(rows[0])                      # u in row k+1 is applied from state row k
-    return {"t_s": float(result.t[k]), "battery": float(result.x[k, BATTERY]),
+    return {"t_s": _time(result.t[k]), "battery": float(result.x[k, BATTERY]),
             "workload": float(result.x[k, WORKLOAD])}
 
 
@@ -76,9 +81,10 @@ def settled(values: np.ndarray) -> np.ndarray:
 
 def solve_stats(result: AssistResult) -> dict:
     ms = np.array([s.solve_ms for s in result.solves])
-    return {"n": int(ms.size), "median_ms": float(np.median(ms)),
+    return {"n": len(result.solves), "median_ms": float(np.median(ms)),
             "p90_ms": float(np.percentile(ms, 90)), "max_ms": float(ms.max()),
             "time_limit_hits": sum(s.status == "time_limit" for s in result.solves),
+            "timeout_fallbacks": sum(s.status == "timeout_fallback" for s in result.solves),
             "time_limit_s": result.time_limit_s}
 
 
@@ -94,7 +100,7 @@ def summary(result: AssistResult) -> dict:
     s = settled(load)
     return {
         "case": result.case, "preset": result.preset,
-        "seconds": float(result.t[-1]), "steps": result.steps,
+        "seconds": _time(result.t[-1]), "steps": result.steps,
         "y_ref": list(result.params.y_ref),
         "initial_state": [float(v) for v in x[0]],
         "first_station": visits[0]["station"] if visits else None,
@@ -102,11 +108,11 @@ def summary(result: AssistResult) -> dict:
         "first_charge": first_charge(result),
         "battery": {"min": float(x[:, BATTERY].min()), "max": float(x[:, BATTERY].max())},
         "workload": {"min": float(load.min()), "max": float(load.max()),
-                     "settled": {"from_s": float(settled(result.t)[0]), "min": float(s.min()),
+                     "settled": {"from_s": _time(settled(result.t)[0]), "min": float(s.min()),
                                  "max": float(s.max()), "mean": float(s.mean())}},
         "productivity": {"min": float(prod.min()), "max": float(prod.max()),
                          "sign_changes": sign_changes(prod),
-                         "first_negative_s": float(result.t[negative[0]]) if negative.size else None},
+                         "first_negative_s": _time(result.t[negative[0]]) if negative.size else None},
         "solves": solve_stats(result),
     }
 

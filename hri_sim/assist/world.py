@@ -3,18 +3,22 @@
 The loop, every control period (``control_horizon`` steps of ``dt``): the MPC
 plans from the current state; its first ``control_horizon`` inputs are applied
 to the plant one step at a time; the result records every state, input and solve.
+A solve that finds no plan within its time limit falls back on the rest of the
+previous plan (logged as ``timeout_fallback``); only a second one in a row fails.
 """
 
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
 
 from controllers.assistive import AssistiveMPC, AssistiveParams, check_state, plant_step
-from controllers.errors import InvalidInput
+from controllers.assistive.mpc import BOOLEANS
+from controllers.errors import InvalidInput, SolverTimeout
 
 
 @dataclass(frozen=True)
@@ -68,20 +72,37 @@ def run(params: AssistiveParams, x0, seconds: float, *, case: str = "custom",
     mpc = mpc or AssistiveMPC(params)
     xs = np.zeros((n + 1, 5))
     us = np.zeros((n + 1, 6))
-    deltas = {name: np.zeros(n + 1, dtype=int) for name in ("bat", "is", "ws", "mp", "mn")}
+    deltas = {name: np.zeros(n + 1, dtype=int) for name in BOOLEANS}
     xs[0] = x
     solves: list[SolveRecord] = []
     k = 0
+    tail: list[tuple[np.ndarray, dict]] = []     # the last plan's unapplied steps
     while k < n:
-        plan = mpc.solve(x)
-        solves.append(SolveRecord(step=k, solve_ms=plan.solve_ms, solver_ms=plan.solver_ms,
-                                  status=plan.status, cost=plan.cost))
-        for i in range(min(params.control_horizon, n - k)):
-            x = plant_step(params, x, plan.u[i])
+        started = time.perf_counter()
+        try:
+            plan = mpc.solve(x)
+        except SolverTimeout:
+            if not tail:
+                raise
+            # No plan in time: keep to the previous plan, whose later steps were
+            # planned from exactly the states the plant has reached.
+            elapsed_ms = (time.perf_counter() - started) * 1e3
+            solves.append(SolveRecord(step=k, solve_ms=elapsed_ms, solver_ms=None,
+                                      status="timeout_fallback", cost=float("nan")))
+            steps = tail
+        else:
+            solves.append(SolveRecord(step=k, solve_ms=plan.solve_ms, solver_ms=plan.solver_ms,
+                                      status=plan.status, cost=plan.cost))
+            steps = [(plan.u[i], {name: v[i] for name, v in plan.delta.items()})
+                     for i in range(len(plan.u))]
+        applied = min(params.control_horizon, len(steps), n - k)
+        for u, delta in steps[:applied]:
+            x = plant_step(params, x, u)
             k += 1
-            xs[k], us[k] = x, plan.u[i]
-            for name, value in plan.delta.items():
-                deltas[name][k] = value[i]
+            xs[k], us[k] = x, u
+            for name, value in delta.items():
+                deltas[name][k] = value
+        tail = steps[applied:]
         if progress is not None:
             progress(k, n)
     t = np.arange(n + 1) * params.dt

@@ -72,7 +72,10 @@ def run(args) -> int:
     if tty:
         print(file=sys.stderr)
     for s in result.solves:
-        if s.status != "optimal":
+        if s.status == "timeout_fallback":
+            print(f"hri-sim assist: solve at t={s.step * params.dt:.1f} s found no plan in "
+                  f"{s.solve_ms:.0f} ms; the rest of the previous plan was used", file=sys.stderr)
+        elif s.status != "optimal":
             print(f"hri-sim assist: solve at t={s.step * params.dt:.1f} s stopped at "
                   f"{s.status} ({s.solve_ms:.0f} ms); its best plan was used", file=sys.stderr)
     summ = write_outputs(result, out, recording=not args.no_recording)
