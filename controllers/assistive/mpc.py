@@ -32,6 +32,9 @@ DEFAULT_TIME_LIMIT_S = 0.15
 #: SCIP stops when its incumbent is within this relative gap of its bound: on the
 #: norm objective about 2e-4 of J, far below anything the plan depends on.
 DEFAULT_GAP = 1e-4
+#: Root cut rounds SCIP may run without progress (default 10): most root time goes
+#: into outer approximations of the cone; 3 saves 10-15 % of a median solve.
+SCIP_DEFAULTS = {"separating/maxstallroundsroot": 3}
 #: "norm": sqrt(J), what the controller solves; "quadratic": J itself, the literal
 #: form (same minimiser; SCIP needs seconds to minutes for some states).
 OBJECTIVES = ("norm", "quadratic")
@@ -81,6 +84,8 @@ class AssistiveMPC:
                 scip.setdefault("limits/time", time_limit_s)
             if gap is not None:
                 scip.setdefault("limits/gap", gap)
+            for key, value in SCIP_DEFAULTS.items():
+                scip.setdefault(key, value)
             self._options["scip_params"] = scip
         self._build()
 
