@@ -28,7 +28,9 @@ def test_goal_inference_matches_the_documented_goal(path):
 def test_every_logged_decision_is_reproduced(path, backend):
     log = read_original_log(path)
     goal = DOCUMENTED_GOALS[path.stem]
-    result = replay_log(log, make_mpc(model_for(goal), backend), goal)
+    # A generous limit: this checks decisions, not speed, on a possibly loaded machine.
+    limit = 60.0 if backend == "miqp" else None
+    result = replay_log(log, make_mpc(model_for(goal), backend, time_limit_s=limit), goal)
     assert result.decisions == len(log) - 3
     assert result.mismatched_rows == []
 

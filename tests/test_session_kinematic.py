@@ -97,7 +97,8 @@ def test_session_command_writes_a_summary(tmp_path):
                   "mpc_solve_ms_median", "mpc_solve_ms_p99", "solver_failures", "deadline_misses",
                   "wall_s", "realtime_factor"):
         assert field in summary
-    assert list(out.iterdir()) == [out / "summary.json"]     # no temporary left behind
+    # The summary and the recording, and no temporary left behind.
+    assert sorted(p.name for p in out.iterdir()) == ["session.rrd", "summary.json"]
 
 
 @pytest.mark.parametrize("args, message", [

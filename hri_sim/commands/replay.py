@@ -6,10 +6,15 @@ import sys
 import warnings
 
 from controllers.eye_contact import make_mpc, model_for
-from hri_sim.commands.options import add_backend_options
+from hri_sim.commands.options import add_backend_options, positive_float
 from hri_sim.errors import LogFormatError
 from hri_sim.original_log import read_original_log
 from hri_sim.replay import infer_goal, median_ms, overall_agreement, replay_log
+
+
+#: Replays check decisions, not speed: a loaded machine must not turn a slow proof
+#: into a timeout.
+REPLAY_TIME_LIMIT_S = 60.0
 
 
 def add_parser(sub) -> None:
@@ -19,6 +24,9 @@ def add_parser(sub) -> None:
     p.add_argument("--goal", choices=("auto", "connection", "awkward"), default="auto",
                    help="auto infers it from how often the logged robot stared (default: %(default)s)")
     add_backend_options(p)
+    p.add_argument("--time-limit", type=positive_float, default=REPLAY_TIME_LIMIT_S, metavar="S",
+                   help="per-solve limit for --backend miqp; a replay is not real time "
+                        "(default: %(default)s)")
     p.set_defaults(run=run)
 
 
@@ -41,7 +49,8 @@ def run(args) -> int:
             continue
         goal = infer_goal(log) if args.goal == "auto" else args.goal
         if goal not in mpcs:
-            mpcs[goal] = make_mpc(model_for(goal), args.backend, args.solver)
+            limit = args.time_limit if args.backend == "miqp" else None
+            mpcs[goal] = make_mpc(model_for(goal), args.backend, args.solver, time_limit_s=limit)
         result = replay_log(log, mpcs[goal], goal)
         results.append(result)
         print(f"{name:<28} {goal:<10} {result.decisions:>9} {result.agreement:>9.4f}")
