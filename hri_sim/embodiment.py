@@ -18,7 +18,6 @@ class StepOutcome:
     eye_contact: float          # fraction of the step's physics steps
     mutual_gaze: float          # eye contact while the person looks at the robot
     blinks_started: int
-    physics: dict | None = None  # per-physics-frame samples, for recordings
 
 
 class Embodiment(Protocol):
@@ -27,11 +26,6 @@ class Embodiment(Protocol):
 
 class KinematicBody:
     """No physics: the decision is the gaze (for statistics tests and comparison)."""
-
-    def __init__(self, dt: float, rng: np.random.Generator, eyelids: bool = True):
-        self.dt = dt
-        self.rng = rng
-        self.eyelids = eyelids
 
     def advance(self, robot_looks: int, human_looks: int) -> StepOutcome:
         contact = float(robot_looks)

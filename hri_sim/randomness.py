@@ -4,9 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 
-Seed = "int | np.random.Generator | None"
-
-
 def as_generator(seed: int | np.random.Generator | None) -> np.random.Generator:
     if isinstance(seed, np.random.Generator):
         return seed

@@ -94,7 +94,6 @@ class SessionResult:
     d: np.ndarray
     z: np.ndarray
     perceived_gaze: np.ndarray
-    outcomes: list[StepOutcome]
     wall_s: float
 
     def summary(self) -> dict:
@@ -162,13 +161,13 @@ def _loop(config, model, human, perceiver, planner, body) -> SessionResult:
         blinks=log.blinks, solve_ms=planner.solve_ms, solver_failures=planner.solver_failures,
         deadline_misses=planner.deadline_misses)
     return SessionResult(config=config, signals=signals, solves=planner.records, d=log.d, z=log.z,
-                         perceived_gaze=log.perceived, outcomes=log.outcomes, wall_s=0.0)
+                         perceived_gaze=log.perceived, wall_s=0.0)
 
 
 def make_body(config: SessionConfig, rng: np.random.Generator) -> Embodiment:
     """The body a config asks for: kinematic, or the MuJoCo scene."""
     if config.kinematic:
-        return KinematicBody(dt=config.model().dt, rng=rng, eyelids=config.eyelids)
+        return KinematicBody()
     from hri_sim.embodiment import PhysicalBody
     return PhysicalBody.from_config(config, rng)
 
@@ -187,11 +186,9 @@ class _StepLog:
         self.u = np.zeros((K, 5), dtype=np.int8)
         self.d = np.zeros(K)
         self.z = np.zeros(K)
-        self.outcomes: list[StepOutcome] = []
 
     def record(self, k, g, h, perceived, state, outcome: StepOutcome) -> None:
         self.robot_gaze[k], self.human_gaze[k], self.perceived[k] = g, h, perceived
         self.eye_contact[k], self.mutual[k] = outcome.eye_contact, outcome.mutual_gaze
         self.blinks[k] = outcome.blinks_started
         self.x[k], self.u[k], self.d[k], self.z[k] = state.x, state.u, state.d, state.z
-        self.outcomes.append(outcome)

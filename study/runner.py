@@ -105,7 +105,7 @@ def run_study(design: StudyDesign, out: Path, workers: int | None = None, engine
     recordings = recording_paths(people, out, record)
     rows = {p.id: row for p in people if (row := _done(out, p)) is not None}
     todo = [p for p in people if p.id not in rows]
-    bar = _progress(len(people), len(rows), enabled=progress)
+    bar = _Progress(len(people), len(rows), enabled=progress)
 
     def finished(row: dict) -> None:
         write_json(out / "participants" / f"{row['participant']}.json", row)
@@ -153,7 +153,7 @@ def default_workers() -> int:
     return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
 
 
-class _progress:
+class _Progress:
     """Participants done and time left, on stderr (tqdm)."""
 
     def __init__(self, total: int, done: int, enabled: bool):
