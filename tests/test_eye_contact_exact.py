@@ -48,14 +48,36 @@ def test_all_costs_lists_every_plan_with_its_rollout_cost():
             assert c == pytest.approx(rollout(model, start, tuple(g)).cost, rel=1e-12)
 
 
-def test_at_duration_equal_to_threshold_either_staring_flag_is_allowed():
-    model = model_for("awkward")
-    start = SolveInput(connection=36.0, awkwardness=10.0, duration=6.0, threshold=6.0,
-                       human_gaze=0, switched=0)
+def brute_force_with_ties(model, start):
+    """The optimum over every plan and every staring choice at ties (slow reference)."""
+    T = model.horizon - 1
+    return min(rollout(model, start, g, staring=s).cost
+               for g in itertools.product((0, 1), repeat=T)
+               for s in itertools.product((0, 1), repeat=T))
+
+
+# d_0 == z_0 at the start; and d_1 = 3 + 1/3 == z_1 = 4/12 + 3 one step in (on the
+# 1/3 s grid such ties are exact, up to rounding).
+TIE_STATES = [
+    SolveInput(connection=36.0, awkwardness=10.0, duration=6.0, threshold=6.0, human_gaze=0, switched=0),
+    SolveInput(connection=4.0, awkwardness=10.0, duration=3.0, threshold=10.0, human_gaze=1, switched=0),
+]
+
+
+@pytest.mark.parametrize("start", TIE_STATES, ids=["at_start", "one_step_in"])
+@pytest.mark.parametrize("method", ["tables", "prefixes"])
+def test_at_a_tie_either_staring_flag_is_allowed(start, method):
+    model = model_for("awkward", horizon=6)
+    plan = ExactMPC(model, method).solve(start)
+    assert plan.cost == pytest.approx(brute_force_with_ties(model, start), rel=1e-12)
+
+
+def test_ties_are_branched_at_every_step_not_only_the_first():
+    model = model_for("connection", horizon=8)
+    start = TIE_STATES[1]
     plan = ExactMPC(model).solve(start)
-    either = min(rollout(model, start, g, staring_at_start=s).cost
-                 for g in itertools.product((0, 1), repeat=7) for s in (0, 1))
-    assert plan.cost == pytest.approx(either, rel=1e-12)
+    no_branching = min(rollout(model, start, g).cost for g in itertools.product((0, 1), repeat=7))
+    assert plan.cost < no_branching
 
 
 def test_the_plan_reacts_to_the_goal():

@@ -51,6 +51,16 @@ def test_exact_and_miqp_agree_on_random_states(goal, horizon):
     assert compared_plans >= STATES_PER_HORIZON // 2
 
 
+@pytest.mark.parametrize("goal", ["connection", "awkward"])
+def test_backends_agree_where_the_staring_flag_ties(goal):
+    from tests.test_eye_contact_exact import TIE_STATES
+    model = model_for(goal)
+    exact, miqp = ExactMPC(model), MIQPMPC(model, time_limit_s=GENEROUS_LIMIT_S)
+    for start in TIE_STATES:
+        e, m = exact.solve(start), miqp.solve(start)
+        assert m.cost == pytest.approx(e.cost, rel=1e-6)
+
+
 def test_a_solver_that_runs_out_of_time_raises_a_typed_error():
     mpc = MIQPMPC(model_for("connection", horizon=12), time_limit_s=1e-9)
     with pytest.raises(SolverTimeout):

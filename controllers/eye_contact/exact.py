@@ -22,7 +22,7 @@ import numpy as np
 
 from controllers.errors import InvalidInput
 from controllers.eye_contact.model import EyeContactModel
-from controllers.eye_contact.mpc import MAX_EXACT_HORIZON, Plan, SolveInput
+from controllers.eye_contact.mpc import MAX_EXACT_HORIZON, TIE_TOLERANCE, Plan, SolveInput
 
 
 def _response_matrix(decay: float, dt: float, P: int) -> np.ndarray:
@@ -65,11 +65,12 @@ class ExactMPC:
         T = P - 1
         n = 1 << T
         dt = model.dt
-        # Row k is sequence k: g_p = bit (T-1-p) of k, so rows are in lexicographic order
-        # and ties resolve to the sequence that looks away earliest.
+        # Row k is plan k: g_p = bit (T-1-p) of k, so rows are in plan (lexicographic)
+        # order and equal costs resolve to the plan that looks away earliest.
         bits = (np.arange(n)[:, None] >> np.arange(T - 1, -1, -1)[None, :]) & 1
         G = bits.astype(float)
         self._gaze = bits.astype(np.int8)
+        self._margins = np.zeros((n, P - 1))    # d_p - z_p per plan, reused by every solve
 
         # Duration d_p = (trailing run of ones in g_0..g_{p-1}) * dt, plus d_0 if unbroken.
         run = np.zeros((n, P))
@@ -101,24 +102,30 @@ class ExactMPC:
                 switches = np.hstack([np.full((n, 1), float(s)), switch_later])
                 self._awk[h, s] = (B[1, 2] * not_reciprocated + B[1, 4] * switches) @ La
 
-    def _evaluate_tables(self, start: SolveInput, staring_at_start: int):
+    def _evaluate_tables(self, start: SolveInput):
+        """The tabulated evaluation, or None when a tie d_p == z_p needs branching."""
         m = self.model
         h = start.human_gaze
+        if abs(start.duration - start.threshold) <= TIE_TOLERANCE:
+            return None
         d = self._run_dt + self._unbroken * start.duration
         conn = start.connection * self._pow_c + self._conn_robot
         if h:
             conn = conn + self._conn_human
         stare_drop = self._b_stare_c * self._Lc      # row j: effect of staring at j (negative)
         staring = np.zeros((d.shape[0], m.horizon - 1))
-        if staring_at_start:
+        if start.duration >= start.threshold:
             staring[:, 0] = 1.0
             conn = conn + stare_drop[0]
+        margins = self._margins
         for p in range(1, m.horizon - 1):
-            threshold = m.m_z * conn[:, p - 1] + m.b_z
-            col = d[:, p] >= threshold
+            margin = np.subtract(d[:, p], m.m_z * conn[:, p - 1] + m.b_z, out=margins[:, p])
+            col = margin >= 0
             if col.any():
                 staring[:, p] = col
                 conn = conn + np.outer(col, stare_drop[p])
+        if m.horizon > 2 and np.abs(margins[:, 1:]).min() <= TIE_TOLERANCE:
+            return None                      # a tie somewhere: the branching method decides
         awk = start.awkwardness * self._pow_a + self._awk[h, start.switched]
         if staring.any():
             awk = awk + staring @ self._stare_response_a
@@ -126,85 +133,90 @@ class ExactMPC:
         err_a = awk[:, 1:] - self._ref[1]
         cost = self._q[0] * np.einsum("ij,ij->i", err_c, err_c) \
             + self._q[1] * np.einsum("ij,ij->i", err_a, err_a)
-        best = int(np.argmin(cost))
-        return cost, tuple(int(v) for v in self._gaze[best]), conn[best], awk[best]
+        best = int(np.argmin(cost))          # rows are in plan order: the first is the smallest
+        return cost, np.arange(cost.size), best, conn[best], awk[best]
 
-    def _evaluate_prefixes(self, start: SolveInput, staring_at_start: int):
+    def _evaluate_prefixes(self, start: SolveInput):
+        """Grow every gaze sequence one decision at a time, each prefix computed once.
+
+        Candidates are (prefix, staring choices); a tie d_p == z_p, where the big-M
+        form allows either staring value, splits a candidate in two. ``plan`` is a
+        candidate's plan index: g_p is bit (T-1-p), so index order is plan order.
+        """
         m = self.model
         P, dt = m.horizon, m.dt
-        A, B = m.A, m.B
-        decay = 1.0 + dt * np.diag(A)
+        T = P - 1
+        B = m.B
+        decay_c, decay_a = 1.0 + dt * np.diag(m.A)
         h = start.human_gaze
-        n = 1 << (P - 1)
-        # Level p holds the 2^p prefixes g_0..g_{p-1} in slots [0, 2^p); the children
-        # of slot k are k (g_p = 0) and k + 2^p (g_p = 1), so bit p of a slot is g_p.
-        conn, awk, d, prev_gaze, cost = (np.empty(n) for _ in range(5))
-        conn[0], awk[0], d[0], cost[0] = start.connection, start.awkwardness, start.duration, 0.0
-        z = np.full(1, start.threshold)
-        history = []      # per level: (conn, awk) of every prefix, for the prediction
-        for p in range(P - 1):
-            k = 1 << p
-            c, a, dd = conn[:k], awk[:k], d[:k]
-            staring = np.full(k, float(staring_at_start)) if p == 0 else (dd >= z).astype(float)
-            z = m.m_z * c + m.b_z                                  # threshold of step p + 1
-            base_c = decay[0] * c + dt * (B[0, 1] * h + B[0, 3] * staring)
-            base_a = decay[1] * a + dt * (B[1, 3] * staring)
-            if p == 0:
-                switch0 = switch1 = float(start.switched)
-            else:
-                switch0, switch1 = prev_gaze[:k], 1.0 - prev_gaze[:k]
-            new_a0 = base_a + dt * (B[1, 2] * h + B[1, 4] * switch0)
-            new_a1 = base_a + dt * (B[1, 2] * (1 - h) + B[1, 4] * switch1)
-            conn[k:2 * k] = base_c + dt * B[0, 0]
-            conn[:k] = base_c
-            awk[:k], awk[k:2 * k] = new_a0, new_a1
-            d[k:2 * k] = dd + dt
-            d[:k] = 0.0
-            cost[k:2 * k] = cost[:k]
-            prev_gaze[:k], prev_gaze[k:2 * k] = 0.0, 1.0
-            z = np.concatenate([z, z])
-            e_c = conn[:2 * k] - self._ref[0]
-            e_a = awk[:2 * k] - self._ref[1]
-            cost[:2 * k] += self._q[0] * e_c * e_c + self._q[1] * e_a * e_a
-            history.append((conn[:2 * k].copy(), awk[:2 * k].copy()))
-        best = int(np.argmin(cost))
-        gaze = tuple((best >> p) & 1 for p in range(P - 1))
-        # Prefix slot of the best sequence at level p: its low p + 1 bits.
-        predicted_c = [start.connection] + [history[p][0][best & ((2 << p) - 1)] for p in range(P - 1)]
-        predicted_a = [start.awkwardness] + [history[p][1][best & ((2 << p) - 1)] for p in range(P - 1)]
-        return cost, gaze, np.array(predicted_c), np.array(predicted_a)
+        conn = np.array([start.connection])
+        awk = np.array([start.awkwardness])
+        d = np.array([start.duration])
+        z = np.array([start.threshold])
+        prev = np.zeros(1)
+        cost = np.zeros(1)
+        plan = np.zeros(1, dtype=np.int64)
+        history = []     # per level: (parent of each candidate, conn, awk)
+        for p in range(T):
+            margin = d - z
+            staring = (margin >= 0).astype(float)
+            parent = np.arange(conn.size)
+            tie = np.flatnonzero(np.abs(margin) <= TIE_TOLERANCE)
+            if tie.size:
+                parent = np.concatenate([parent, tie])
+                staring = np.concatenate([staring, 1.0 - staring[tie]])
+                conn, awk, d, prev, cost, plan = (a[parent] for a in (conn, awk, d, prev, cost, plan))
+            z_next = m.m_z * conn + m.b_z
+            base_c = decay_c * conn + dt * (B[0, 1] * h + B[0, 3] * staring)
+            base_a = decay_a * awk + dt * (B[1, 3] * staring)
+            switch0, switch1 = (float(start.switched),) * 2 if p == 0 else (prev, 1.0 - prev)
+            conn = np.concatenate([base_c, base_c + dt * B[0, 0]])
+            awk = np.concatenate([base_a + dt * (B[1, 2] * h + B[1, 4] * switch0),
+                                  base_a + dt * (B[1, 2] * (1 - h) + B[1, 4] * switch1)])
+            n = base_c.size
+            d = np.concatenate([np.zeros(n), d + dt])
+            z = np.concatenate([z_next, z_next])
+            prev = np.repeat([0.0, 1.0], n)
+            plan = np.concatenate([plan, plan | (1 << (T - 1 - p))])
+            e_c, e_a = conn - self._ref[0], awk - self._ref[1]
+            cost = np.concatenate([cost, cost]) + self._q[0] * e_c * e_c + self._q[1] * e_a * e_a
+            history.append((np.concatenate([parent, parent]), conn, awk))
+        lowest = np.flatnonzero(cost == cost.min())
+        best = int(lowest[np.argmin(plan[lowest])])       # ties: the first plan in plan order
+        predicted_c, predicted_a = np.empty(P), np.empty(P)
+        predicted_c[0], predicted_a[0] = start.connection, start.awkwardness
+        k = best
+        for p in range(T - 1, -1, -1):
+            parents, c, a = history[p]
+            predicted_c[p + 1], predicted_a[p + 1] = c[k], a[k]
+            k = parents[k]
+        return cost, plan, best, predicted_c, predicted_a
 
-    def _staring_at_start_options(self, start: SolveInput) -> tuple[int, ...]:
-        # At d_0 == z_0 the big-M form allows either staring flag: both are candidates.
-        if start.duration == start.threshold:
-            return (0, 1)
-        return (int(start.duration >= start.threshold),)
+    def _evaluate(self, start: SolveInput):
+        if self.method == "tables":
+            result = self._evaluate_tables(start)
+            if result is not None:
+                return result
+        return self._evaluate_prefixes(start)
 
     def all_costs(self, start: SolveInput) -> tuple[np.ndarray, np.ndarray]:
-        """Every plan and its cost: ``(gaze (2^(P-1), P-1) of 0/1, cost (2^(P-1),))``.
-
-        For checks (is the optimum unique?) and for studying the cost landscape.
-        """
+        """Every plan and its cost: ``(gaze (2^(P-1), P-1) of 0/1, cost (2^(P-1),))``,
+        in plan order (g_0 the most significant). A plan's cost is its cheapest over
+        the staring choices that ties allow. For checks (is the optimum unique?)."""
         T = self.model.horizon - 1
-        evaluate = self._evaluate_tables if self.method == "tables" else self._evaluate_prefixes
-        cost = np.min([evaluate(start, s)[0] for s in self._staring_at_start_options(start)], axis=0)
-        index = np.arange(cost.size)[:, None]
-        if self.method == "tables":
-            gaze = (index >> np.arange(T - 1, -1, -1)[None, :]) & 1
-        else:
-            gaze = (index >> np.arange(T)[None, :]) & 1
-        return gaze.astype(np.int8), cost
+        cost, plan, _, _, _ = self._evaluate(start)
+        by_plan = np.full(1 << T, np.inf)
+        np.minimum.at(by_plan, plan, cost)
+        index = np.arange(1 << T)[:, None]
+        gaze = (index >> np.arange(T - 1, -1, -1)[None, :]) & 1
+        return gaze.astype(np.int8), by_plan
 
     def solve(self, start: SolveInput) -> Plan:
         t0 = time.perf_counter()
-        evaluate = self._evaluate_tables if self.method == "tables" else self._evaluate_prefixes
-        options = self._staring_at_start_options(start)
-        if len(options) == 1:
-            costs, gaze, conn, awk = evaluate(start, options[0])
-        else:
-            costs, gaze, conn, awk = min((evaluate(start, s) for s in options),
-                                         key=lambda r: r[0].min())
+        cost, plan, best, conn, awk = self._evaluate(start)
+        T = self.model.horizon - 1
+        index = int(plan[best])
+        gaze = tuple((index >> (T - 1 - p)) & 1 for p in range(T))
         solve_ms = (time.perf_counter() - t0) * 1e3
-        return Plan(robot_gaze=gaze, cost=float(costs.min()),
-                    solve_ms=solve_ms, backend=self.name,
+        return Plan(robot_gaze=gaze, cost=float(cost[best]), solve_ms=solve_ms, backend=self.name,
                     predicted=np.column_stack([conn, awk]))

@@ -147,7 +147,7 @@ class MIQPMPC:
         # The solver's objective carries its cone tolerances (up to ~1e-5 relative);
         # the plan's cost and prediction are evaluated exactly on the horizon model.
         exact = rollout(self.model, start, gaze,
-                        staring_at_start=int(round(self._staring.value[0])))
+                        staring=[int(round(v)) for v in self._staring.value[:-1]])
         plan = Plan(robot_gaze=gaze, cost=exact.cost, solve_ms=solve_ms, backend=self.name,
                     status=status, predicted=exact.x, solver_cost=float(self.problem.value))
         if self._stopped_by_a_limit(status, solve_ms):

@@ -20,6 +20,9 @@ from controllers.eye_contact.model import EyeContactModel
 from controllers.eye_contact.plant import InteractionState, check_gaze
 
 MAX_EXACT_HORIZON = 16
+#: |d_p - z_p| at or below this is a tie, where the big-M form allows either staring
+#: value (exact ties arise on the 1/3 s grid: d = 3 + 1/3 against z = 4/12 + 3).
+TIE_TOLERANCE = 1e-9
 
 
 @dataclass(frozen=True)
@@ -101,11 +104,12 @@ class HorizonRollout:
 
 
 def rollout(model: EyeContactModel, start: SolveInput, gaze: tuple[int, ...] | list[int],
-            staring_at_start: int | None = None) -> HorizonRollout:
+            staring: tuple[int, ...] | list[int] | None = None) -> HorizonRollout:
     """Evaluate the MPC's horizon model for decisions g_0 .. g_{P-2}, step by step.
 
-    This is the reference both backends are checked against. ``staring_at_start``
-    picks u3_0 when d_0 == z_0 exactly (where the big-M form allows either value).
+    This is the reference both backends are checked against. At a tie d_p == z_p
+    (within TIE_TOLERANCE) the big-M form allows either staring value: ``staring[p]``
+    picks it there (default 1, the plant's d >= z); elsewhere it is ignored.
     """
     P = model.horizon
     if len(gaze) != P - 1:
@@ -120,13 +124,11 @@ def rollout(model: EyeContactModel, start: SolveInput, gaze: tuple[int, ...] | l
     x[0] = start.connection, start.awkwardness
     d[0], z[0] = start.duration, start.threshold
     for p in range(P - 1):
-        if p == 0:
-            staring = int(d[0] >= z[0]) if staring_at_start is None else staring_at_start
-            switched = start.switched
-        else:
-            staring = int(d[p] >= z[p])
-            switched = int(g[p] != g[p - 1])
-        u[p] = g[p], h, int(g[p] != h), staring, switched
+        stare = int(d[p] >= z[p])
+        if staring is not None and abs(d[p] - z[p]) <= TIE_TOLERANCE:
+            stare = int(staring[p])
+        switched = start.switched if p == 0 else int(g[p] != g[p - 1])
+        u[p] = g[p], h, int(g[p] != h), stare, switched
         d[p + 1] = g[p] * (d[p] + dt)
         z[p + 1] = model.m_z * x[p, 0] + model.b_z
         x[p + 1] = x[p] + dt * (A @ x[p] + B @ u[p])
