@@ -16,7 +16,7 @@ import numpy as np
 @dataclass(frozen=True)
 class StepOutcome:
     eye_contact: float          # fraction of the step's physics steps
-    mutual_gaze: float          # eye contact while the person looks at the robot
+    mutual_gaze: float          # ... in eye contact while the person's face points at the robot's eyes
     blinks_started: int
 
 
@@ -65,14 +65,16 @@ class PhysicalBody:
         self._blinks_seen = 0
         self._cos_tolerance = float(np.cos(np.radians(tolerance_deg)))
         m = world.model
-        self._cams = np.array([m.cam("left_eye").id, m.cam("right_eye").id])
-        self._human_eyes = m.site("human_eyes").id
+        # Sampled every physics step: the robot's eye cameras and the person's view
+        # (axes and positions), the person's eyes and the robot's eye centres.
+        self._cams = np.array([m.cam(c).id for c in ("left_eye", "right_eye", "human_view")])
+        self._sites = np.array([m.site(s).id for s in
+                                ("human_eyes", "left_eye_center", "right_eye_center")])
         self._neck, self._eyes = world_module.NECK, world_module.EYES
         self._human_neck = world_module.HUMAN_NECK
-        # Per-physics-step samples of one control step.
-        self._axis = np.zeros((substeps, 2, 3))
-        self._cam_pos = np.zeros((substeps, 2, 3))
-        self._face = np.zeros((substeps, 3))
+        self._axis = np.zeros((substeps, 3, 3))
+        self._cam_pos = np.zeros((substeps, 3, 3))
+        self._site_pos = np.zeros((substeps, 3, 3))
         self._step_index = 0
         self._physics_steps = 0
         self.recorder = None
@@ -110,24 +112,32 @@ class PhysicalBody:
         times = t0 + w.physics_dt * np.arange(1, self.substeps + 1)
         lid_targets = self.lids.targets(times, eye_tilt)
         d = w.data
-        cams, face_site = self._cams, self._human_eyes
-        axis, cam_pos, face = self._axis, self._cam_pos, self._face
-        recorder = self.recorder
+        cams, sites = self._cams, self._sites
+        axis, cam_pos, site_pos = self._axis, self._cam_pos, self._site_pos
+        recorder, dt = self.recorder, self.control_dt
         for k in range(self.substeps):
             w.step(1, lid_targets[k:k + 1])
             # A camera looks along its -z axis (the third column of its rotation).
             axis[k] = -d.cam_xmat[cams][:, 2::3]
             cam_pos[k] = d.cam_xpos[cams]
-            face[k] = d.site_xpos[face_site]
+            site_pos[k] = d.site_xpos[sites]
             self._physics_steps += 1
             if recorder is not None and self._physics_steps % recorder.sample_every == 0:
-                recorder.on_sample(self._physics_steps, d.time, self._step_index)
-        to_face = face[:, None, :] - cam_pos
-        cos = np.einsum("kij,kij->ki", axis, to_face) / np.linalg.norm(to_face, axis=2)
-        contact = np.all(cos >= self._cos_tolerance, axis=1)
+                # Stamped with the control step its time falls in.
+                recorder.on_sample(self._physics_steps, d.time, int(d.time / dt + 1e-9))
+        robot_contact = self._within_tolerance(axis[:, :2], cam_pos[:, :2], site_pos[:, :1])
+        robot_eyes = site_pos[:, 1:].mean(axis=1, keepdims=True)
+        person_looks = self._within_tolerance(axis[:, 2:], cam_pos[:, 2:], robot_eyes)
         self._step_index += 1
         blinks = len(self.lids.blinks(times[-1]))
         started, self._blinks_seen = blinks - self._blinks_seen, blinks
-        fraction = float(contact.mean())
-        return StepOutcome(eye_contact=fraction, mutual_gaze=fraction * human_looks,
+        return StepOutcome(eye_contact=float(robot_contact.mean()),
+                           mutual_gaze=float((robot_contact & person_looks).mean()),
                            blinks_started=started)
+
+    def _within_tolerance(self, axis: np.ndarray, origin: np.ndarray, target: np.ndarray) -> np.ndarray:
+        """(steps,) whether every one of the cameras' axes points at the target (within
+        the eye-contact tolerance). axis, origin: (steps, cams, 3); target: (steps, 1, 3)."""
+        to_target = target - origin
+        cos = np.einsum("kij,kij->ki", axis, to_target) / np.linalg.norm(to_target, axis=2)
+        return np.all(cos >= self._cos_tolerance, axis=1)

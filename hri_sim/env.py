@@ -18,8 +18,8 @@ import dm_env
 import numpy as np
 from dm_env import specs
 
-from controllers.eye_contact import initial_state, plant_step
 from hri_sim.human import SyntheticHuman
+from hri_sim.interaction import Interaction
 from hri_sim.perception import GroundTruth
 from hri_sim.randomness import independent_streams
 
@@ -42,13 +42,11 @@ class EyeContactEnv(dm_env.Environment):
         streams = independent_streams(np.random.SeedSequence([self.config.seed, self._episode]),
                                       ("human", "body"))
         self._episode += 1
-        self._human = SyntheticHuman(self.config.human, self.model.dt,
-                                     np.random.default_rng(streams["human"]))
+        human = SyntheticHuman(self.config.human, self.model.dt,
+                               np.random.default_rng(streams["human"]))
         self.body = make_body(self.config, np.random.default_rng(streams["body"]))
-        self._state = initial_state(self.model)
-        self._k = 0
-        self._perceived = 0
-        self._last_outcome = None
+        self._interaction = Interaction(self.model, human, self.perceiver, self.body)
+        self._last = None
         self._reset_next = False
         return dm_env.restart(self._observation())
 
@@ -58,14 +56,10 @@ class EyeContactEnv(dm_env.Environment):
         g = int(np.asarray(action).item())
         if g not in (0, 1):
             raise ValueError(f"action: expected 0 or 1, got {action!r}")
-        h = self._human.step()
-        self._perceived = self.perceiver.observe(h, self._k)
-        self._state = plant_step(self.model, self._state, g, self._perceived)
-        self._last_outcome = self.body.advance(robot_looks=g, human_looks=h)
-        self._k += 1
-        err = np.asarray(self._state.x) - self.model.y_ref
+        self._last = self._interaction.step(g)
+        err = np.asarray(self._last.truth.x) - self.model.y_ref
         reward = -float(err @ self.model.Q @ err)
-        if self._k >= self.config.control_steps:
+        if self._interaction.k >= self.config.control_steps:
             self._reset_next = True
             return dm_env.termination(reward, self._observation())
         return dm_env.transition(reward, self._observation())
@@ -81,11 +75,12 @@ class EyeContactEnv(dm_env.Environment):
         }
 
     def _observation(self) -> dict:
-        s = self._state
-        contact = self._last_outcome.eye_contact if self._last_outcome else 0.0
+        """What the robot knows: its belief of the interaction, what it perceived."""
+        s = self._interaction.belief
+        last = self._last
         return {"interaction": np.array([s.x[0], s.x[1], s.d, s.z]),
-                "human_gaze": np.int64(self._perceived),
-                "eye_contact": np.float64(contact)}
+                "human_gaze": np.int64(last.perceived_gaze if last else 0),
+                "eye_contact": np.float64(last.outcome.eye_contact if last else 0.0)}
 
 
 def named_physics(world):

@@ -1,8 +1,10 @@
 """The MPC in the loop: re-plan every M steps, and never let a solver stop a session.
 
 A solve that raises a SolverError, or returns after its deadline, is counted and
-replaced: first by the rest of the previous plan (while it still covers the next
-M steps), then by the exact solver. The original, in the same place, flipped the
+replaced by the rest of the previous plan while that still covers the next M
+steps (what a real robot would be executing meanwhile). Otherwise: a late plan is
+used as it is; a time-out's incumbent plan, if it had one; and else the exact
+solver (at most 16 steps ahead). The original, in the same place, flipped the
 robot's gaze after three failures.
 """
 
@@ -12,18 +14,23 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from controllers.errors import SolverError
+from controllers.errors import SolverError, SolverTimeout
 from controllers.eye_contact import EyeContactMPC, InteractionState, Plan, SolveInput
 from controllers.eye_contact.exact import ExactMPC
+from controllers.eye_contact.mpc import MAX_EXACT_HORIZON
+
+#: Where a step's plan came from.
+SOURCES = ("mpc", "previous_plan", "late_plan", "incumbent", "exact_fallback")
 
 
 @dataclass(frozen=True)
 class SolveRecord:
     step: int
     plan: Plan
-    source: str              # "mpc", "previous_plan" or "exact_fallback"
+    source: str              # one of SOURCES
     mpc_ms: float | None     # how long the configured MPC took (None if it raised)
-    failure: str | None = None
+    failure: str | None = None          # what went wrong, in words
+    failure_kind: str | None = None     # None, "solver" or "deadline"
 
 
 @dataclass
@@ -37,35 +44,43 @@ class Planner:
     _previous: tuple[int, ...] = ()
 
     def plan(self, step: int, state: InteractionState) -> tuple[int, ...]:
-        """The next M decisions from the carried state."""
+        """The next M decisions from the carried state (the robot's belief)."""
         M = self.mpc.model.control_horizon
         start = SolveInput.from_state(state)
-        failure = None
+        failure = kind = None
         mpc_ms = None
+        usable: Plan | None = None      # a plan of this solve's that may stand in
         try:
             plan = self.mpc.solve(start)
             mpc_ms = plan.solve_ms
             if plan.solve_ms > self.deadline_s * 1e3:
                 self.deadline_misses += 1
-                failure = f"deadline: {plan.solve_ms:.1f} ms"
+                failure, kind, usable = f"deadline: {plan.solve_ms:.1f} ms", "deadline", plan
         except SolverError as exc:
             self.solver_failures += 1
-            failure = str(exc)
+            failure, kind = str(exc), "solver"
+            usable = exc.incumbent if isinstance(exc, SolverTimeout) else None
         if failure is None:
             source = "mpc"
         elif len(self._previous) >= 2 * M:
             plan = Plan(robot_gaze=self._previous[M:], cost=float("nan"), solve_ms=0.0,
                         backend="previous", status="fallback")
             source = "previous_plan"
+        elif usable is not None:
+            plan, source = usable, ("late_plan" if kind == "deadline" else "incumbent")
         else:
-            if self._fallback is None:
-                self._fallback = ExactMPC(self.mpc.model)
-            plan = self._fallback.solve(start)
-            source = "exact_fallback"
+            plan, source = self._exact_fallback(start), "exact_fallback"
         self.records.append(SolveRecord(step=step, plan=plan, source=source, mpc_ms=mpc_ms,
-                                        failure=failure))
+                                        failure=failure, failure_kind=kind))
         self._previous = plan.robot_gaze
         return plan.robot_gaze[:M]
+
+    def _exact_fallback(self, start: SolveInput) -> Plan:
+        model = self.mpc.model
+        if self._fallback is None:
+            horizon = min(model.horizon, MAX_EXACT_HORIZON)
+            self._fallback = ExactMPC(model.with_horizon(horizon))
+        return self._fallback.solve(start)
 
     @property
     def solve_ms(self) -> np.ndarray:

@@ -13,7 +13,9 @@ Entity paths (one list, here):
 - ``robot/gaze_commanded``, ``robot/eye_contact`` and ``robot/mutual_gaze`` (the
   fraction of the step's physics steps), ``robot/blinks`` (blinks started).
 - ``robot/joints/<joint>/{q, target, torque}``: sampled at ``sample_hz``.
-- ``mpc/{cost, solve_ms, status, solver_failure, deadline_miss}``, per solve;
+- ``mpc/{cost, solve_ms, status, solver_failure, deadline_miss}``, per solve
+  (status: where the plan came from, 0 mpc, 1 previous_plan, 2 late_plan,
+  3 incumbent, 4 exact_fallback);
   ``mpc/prediction/{connection, awkwardness}``: the horizon's prediction at each
   solve (one series per step ahead).
 
@@ -35,12 +37,14 @@ import rerun as rr
 import rerun.blueprint as rrb
 
 from hri_sim.errors import UserError
+from hri_sim.planning import SOURCES
 from hri_sim.rendering import CAMERAS, CameraRenderer
 
 APPLICATION_ID = "hri-sim"
 STEP, SIM_TIME = "step", "sim_time"
 INTERACTION = ("connection", "awkwardness", "d", "z", "u0", "u1", "u2", "u3", "u4")
-MPC_STATUS_CODES = {"optimal": 0, "optimal_inaccurate": 1, "fallback": 2}
+#: mpc/status: where each step's plan came from (hri_sim.planning.SOURCES).
+PLAN_SOURCE_CODES = {source: code for code, source in enumerate(SOURCES)}
 
 
 def quat_wxyz_to_xyzw(q: np.ndarray) -> np.ndarray:
@@ -163,11 +167,9 @@ class SessionRecorder:
                        rr.TimeColumn(SIM_TIME, duration=solve_steps * s.dt)]
         per_solve = {
             "mpc/cost": [r.plan.cost for r in solves],
-            "mpc/status": [MPC_STATUS_CODES.get(r.plan.status, 3) for r in solves],
-            "mpc/solver_failure": [int(r.failure is not None and not r.failure.startswith("deadline"))
-                                   for r in solves],
-            "mpc/deadline_miss": [int(r.failure is not None and r.failure.startswith("deadline"))
-                                  for r in solves],
+            "mpc/status": [PLAN_SOURCE_CODES[r.source] for r in solves],
+            "mpc/solver_failure": [int(r.failure_kind == "solver") for r in solves],
+            "mpc/deadline_miss": [int(r.failure_kind == "deadline") for r in solves],
         }
         for path, values in per_solve.items():
             rec.send_columns(path, indexes=solve_index,

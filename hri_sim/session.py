@@ -1,10 +1,13 @@
 """One simulated participant session: the closed loop of the eye-contact scenario.
 
-Every control step (dt = 1/3 s): the person's gaze is perceived -> every M-th step
-the MPC re-plans from the carried interaction state -> the step's decision and
-the perceived gaze advance the interaction (the spec's plant, exactly) -> the
-decision becomes a gaze target for the body, which runs its physics (PD every
-physics step, blinks, realised eye contact measured) -> the step is logged.
+Every control step (dt = 1/3 s): every M-th step the MPC re-plans from what the
+robot believes of the interaction (the state after the previous step, with the
+person's gaze as perceived) -> the step's decision is carried out
+(hri_sim.interaction): the person's gaze is drawn and perceived, the interaction
+advances by the spec's plant with the true gaze (and the belief with the
+perceived one), and the body turns the decision into gaze targets and runs its
+physics (PD every physics step, blinks, eye contact measured) -> the step is
+logged.
 """
 
 from __future__ import annotations
@@ -16,14 +19,19 @@ from dataclasses import dataclass, field, fields, replace
 import numpy as np
 
 from controllers.errors import InvalidInput
-from controllers.eye_contact import (EyeContactModel, goal_by_name, initial_state, make_mpc,
-                                     plant_step)
-from hri_sim.embodiment import Embodiment, KinematicBody, StepOutcome
+from controllers.eye_contact import EyeContactModel, goal_by_name, make_mpc
+from controllers.eye_contact.mpc import MAX_EXACT_HORIZON
+from hri_sim.embodiment import Embodiment, KinematicBody
 from hri_sim.human import HumanTraits, SyntheticHuman
+from hri_sim.interaction import Interaction, StepRecord
 from hri_sim.perception import GazePerceiver, GroundTruth
 from hri_sim.planning import Planner, SolveRecord
 from hri_sim.randomness import independent_streams
 from hri_sim.statistics import SessionSignals, summarize
+
+
+MIN_PHYSICS_HZ, MAX_PHYSICS_HZ = 300, 6000    # the world's timestep range, 0.17-3.3 ms
+MAX_SECONDS = 86_400.0
 
 
 @dataclass(frozen=True)
@@ -59,6 +67,23 @@ class SessionConfig:
             raise InvalidInput(
                 f"physics_hz: expected a whole multiple of the control rate "
                 f"{1 / model.dt:g} Hz, got {self.physics_hz}")
+        if not MIN_PHYSICS_HZ <= self.physics_hz <= MAX_PHYSICS_HZ:
+            raise InvalidInput(f"physics_hz: expected {MIN_PHYSICS_HZ}..{MAX_PHYSICS_HZ} "
+                               f"(the PD runs every physics step), got {self.physics_hz}")
+        if self.seconds > MAX_SECONDS:
+            raise InvalidInput(f"seconds: expected at most {MAX_SECONDS:g} (a day), got {self.seconds:g}")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)) or self.seed < 0:
+            raise InvalidInput(f"seed: expected a whole number >= 0, got {self.seed!r}")
+        if self.backend not in ("exact", "miqp"):
+            raise InvalidInput(f"backend: expected exact or miqp, got {self.backend!r}")
+        if self.backend == "exact" and self.solver is not None:
+            raise InvalidInput("solver: only the miqp backend takes a solver")
+        if self.backend == "exact" and self.horizon > MAX_EXACT_HORIZON:
+            raise InvalidInput(f"horizon: the exact backend takes up to {MAX_EXACT_HORIZON}, "
+                               f"got {self.horizon}")
+        if self.human.gaze_switch_rate * model.dt > 1.0:
+            raise InvalidInput(f"human gaze_switch_rate: at most {1 / model.dt:g} switches/s "
+                               f"(one a control step), got {self.human.gaze_switch_rate:g}")
         if not 0 < self.eye_contact_tolerance_deg < 90:
             raise InvalidInput(f"eye_contact_tolerance_deg: expected 0..90, got "
                                f"{self.eye_contact_tolerance_deg!r}")
@@ -117,18 +142,18 @@ def run_session(config: SessionConfig, body: Embodiment | None = None,
     or dropped if the session fails.
     """
     t0 = time.perf_counter()
-    model = config.model()
-    streams = independent_streams(config.seed, ("human", "body"))
-    human = SyntheticHuman(config.human, model.dt, streams["human"])
-    perceiver = perceiver or GroundTruth()
-    planner = Planner(make_mpc(model, config.backend, config.solver),
-                      deadline_s=config.deadline_s if config.deadline_s is not None else model.dt)
-    if body is None:
-        body = make_body(config, streams["body"])
     try:
+        model = config.model()
+        streams = independent_streams(config.seed, ("human", "body"))
+        human = SyntheticHuman(config.human, model.dt, streams["human"])
+        planner = Planner(make_mpc(model, config.backend, config.solver),
+                          deadline_s=config.deadline_s if config.deadline_s is not None else model.dt)
+        if body is None:
+            body = make_body(config, streams["body"])
         if recorder is not None and hasattr(body, "attach_recorder"):
             body.attach_recorder(recorder, config.physics_hz)
-        result = _loop(config, model, human, perceiver, planner, body)
+        interaction = Interaction(model, human, perceiver or GroundTruth(), body)
+        result = _loop(config, interaction, planner)
     except BaseException:
         if recorder is not None:
             recorder.abort()
@@ -139,24 +164,18 @@ def run_session(config: SessionConfig, body: Embodiment | None = None,
     return result
 
 
-def _loop(config, model, human, perceiver, planner, body) -> SessionResult:
+def _loop(config: SessionConfig, interaction: Interaction, planner: Planner) -> SessionResult:
     """The control loop itself (see the module docstring)."""
-    K, M = config.control_steps, model.control_horizon
-    state = initial_state(model)
+    K, M = config.control_steps, interaction.model.control_horizon
     log = _StepLog(K)
     decisions: tuple[int, ...] = ()
     for k in range(K):
-        h = human.step()
-        perceived = perceiver.observe(h, k)
         if k % M == 0:
-            decisions = planner.plan(k, state)
-        g = decisions[k % M]
-        state = plant_step(model, state, g, perceived)
-        outcome = body.advance(robot_looks=g, human_looks=h)
-        log.record(k, g, h, perceived, state, outcome)
+            decisions = planner.plan(k, interaction.belief)
+        log.record(k, interaction.step(decisions[k % M]))
 
     signals = SessionSignals(
-        dt=model.dt, robot_gaze=log.robot_gaze, human_gaze=log.human_gaze,
+        dt=interaction.model.dt, robot_gaze=log.robot_gaze, human_gaze=log.human_gaze,
         eye_contact=log.eye_contact, mutual_gaze=log.mutual, x=log.x, u=log.u,
         blinks=log.blinks, solve_ms=planner.solve_ms, solver_failures=planner.solver_failures,
         deadline_misses=planner.deadline_misses)
@@ -187,8 +206,10 @@ class _StepLog:
         self.d = np.zeros(K)
         self.z = np.zeros(K)
 
-    def record(self, k, g, h, perceived, state, outcome: StepOutcome) -> None:
-        self.robot_gaze[k], self.human_gaze[k], self.perceived[k] = g, h, perceived
-        self.eye_contact[k], self.mutual[k] = outcome.eye_contact, outcome.mutual_gaze
-        self.blinks[k] = outcome.blinks_started
-        self.x[k], self.u[k], self.d[k], self.z[k] = state.x, state.u, state.d, state.z
+    def record(self, k: int, r: StepRecord) -> None:
+        self.robot_gaze[k], self.human_gaze[k], self.perceived[k] = (
+            r.robot_gaze, r.human_gaze, r.perceived_gaze)
+        self.eye_contact[k], self.mutual[k] = r.outcome.eye_contact, r.outcome.mutual_gaze
+        self.blinks[k] = r.outcome.blinks_started
+        s = r.truth
+        self.x[k], self.u[k], self.d[k], self.z[k] = s.x, s.u, s.d, s.z

@@ -81,7 +81,16 @@ def test_a_missed_deadline_is_replaced_and_counted():
     model = model_for("connection")
     planner = Planner(MIQPMPC(model), deadline_s=1e-6)
     planner.plan(0, initial_state(model))
-    assert planner.deadline_misses == 1 and planner.records[0].source == "exact_fallback"
+    # No previous plan to fall back on: the late plan itself is the best there is.
+    assert planner.deadline_misses == 1 and planner.records[0].source == "late_plan"
+    assert planner.records[0].failure_kind == "deadline"
+
+
+def test_the_fallback_plans_within_the_exact_solvers_horizon():
+    model = model_for("connection", horizon=20)
+    planner = Planner(MIQPMPC(model, time_limit_s=1e-9), deadline_s=1 / 3)
+    decisions = planner.plan(0, initial_state(model))
+    assert planner.records[0].source == "exact_fallback" and len(decisions) == 3
 
 
 def test_session_command_writes_a_summary(tmp_path):

@@ -107,9 +107,10 @@ class EyeContactModel:
     def z_bounds(self) -> tuple[float, float]:
         return 0.0, 2.0 * (self.x_max * self.m_z + self.b_z)
 
-    def with_(self, **changes) -> "EyeContactModel":
-        """A copy with some fields changed (the model itself is frozen)."""
-        return replace(self, **changes)
+    def with_horizon(self, horizon: int) -> "EyeContactModel":
+        """The same model planning ``horizon`` steps ahead (control horizon kept if it fits)."""
+        return replace(self, horizon=horizon,
+                       control_horizon=min(self.control_horizon, horizon - 1))
 
 
 def model_for(goal: str | Goal, **changes) -> EyeContactModel:
