@@ -49,6 +49,8 @@ def read_recording(path: str | Path) -> RecordingContents:
     """Every scalar series, the properties and image counts of a recording."""
     import rerun.chunk as rrc
     path = Path(path)
+    if path.is_dir():
+        raise UserError(f"{path}: a folder, not a recording (give the .rrd file)")
     if not path.is_file():
         raise UserError(f"{path}: no such file")
     # The reader warns about damaged files before failing on them; the error below

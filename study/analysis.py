@@ -17,23 +17,32 @@ def describe(values) -> dict:
     """Mean, SD (n-1), and the 95 % confidence interval of the mean (Student t)."""
     a = np.asarray(values, dtype=float)
     n = a.size
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return _describe(a, n)
+
+
+def _describe(a: np.ndarray, n: int) -> dict:
     mean = float(a.mean()) if n else math.nan
     sd = float(a.std(ddof=1)) if n > 1 else math.nan
     half = float(stats.t.ppf(0.975, n - 1) * sd / math.sqrt(n)) if n > 1 else math.nan
-    return {"n": n, "mean": mean, "sd": sd, "ci95": [mean - half, mean + half]}
+    # Undefined statistics (one participant: no SD, no interval) are null, not NaN.
+    return {"n": n, "mean": _finite(mean), "sd": _finite(sd),
+            "ci95": [_finite(mean - half), _finite(mean + half)]}
 
 
 def compare(a, b) -> dict:
     """Welch's t, Mann-Whitney U (two-sided) and Cohen's d (pooled SD) of a against b."""
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-    with warnings.catch_warnings():
+    with warnings.catch_warnings(), np.errstate(all="ignore"):
         # Tiny or constant samples (a 2-participant pilot, a statistic that is 0 for
         # everyone) make scipy warn; the undefined results are reported as null.
         warnings.simplefilter("ignore", RuntimeWarning)
         welch = stats.ttest_ind(a, b, equal_var=False)
         mwu = stats.mannwhitneyu(a, b, alternative="two-sided")
-    pooled = math.sqrt(((a.size - 1) * a.var(ddof=1) + (b.size - 1) * b.var(ddof=1))
-                       / (a.size + b.size - 2))
+        dof = a.size + b.size - 2
+        pooled = math.sqrt(((a.size - 1) * a.var(ddof=1) + (b.size - 1) * b.var(ddof=1)) / dof) \
+            if dof > 0 else math.nan
     d = float((a.mean() - b.mean()) / pooled) if pooled > 0 else math.nan
     return {"difference": float(a.mean() - b.mean()),
             "welch_t": _finite(welch.statistic), "welch_df": _finite(getattr(welch, "df", math.nan)),

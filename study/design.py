@@ -26,6 +26,7 @@ from controllers.eye_contact.model import GOALS
 RATE_MEDIAN = 0.2          # the paper's artificial human: 20 % per second
 RATE_LOG_SD = 0.35
 RATE_CLIP = (0.05, 0.8)
+MIN_SECONDS, MAX_SECONDS = 1.0, 86_400.0     # a session of at least three control steps
 
 
 @dataclass(frozen=True)
@@ -50,8 +51,11 @@ class StudyDesign:
             raise InvalidInput(f"participants: {self.participants} cannot be balanced over "
                                f"{len(self.conditions)} conditions")
         low, high = self.seconds
-        if not (np.isfinite(low) and np.isfinite(high) and 0 < low <= high):
-            raise InvalidInput(f"seconds: expected a range 0 < LOW <= HIGH, got {low:g}-{high:g}")
+        if not (np.isfinite(low) and np.isfinite(high) and MIN_SECONDS <= low <= high <= MAX_SECONDS):
+            raise InvalidInput(f"seconds: expected a range {MIN_SECONDS:g} <= LOW <= HIGH <= "
+                               f"{MAX_SECONDS:g}, got {low:g}-{high:g}")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)) or self.seed < 0:
+            raise InvalidInput(f"seed: expected a whole number >= 0, got {self.seed!r}")
 
     def fingerprint(self) -> str:
         """Identifies the study's results: a different design is a different study."""
@@ -80,7 +84,8 @@ def participants(design: StudyDesign) -> list[Participant]:
     rates = np.clip(RATE_MEDIAN * np.exp(RATE_LOG_SD * rng.standard_normal(design.participants)),
                     *RATE_CLIP)
     low, high = design.seconds
-    seconds = np.round(rng.uniform(low, high, design.participants), 1)
+    # Rounded to 0.1 s for readable tables, and kept inside the requested range.
+    seconds = np.clip(np.round(rng.uniform(low, high, design.participants), 1), low, high)
     session_seeds = [int(s.generate_state(1)[0]) for s in seeds_seq.spawn(design.participants)]
     width = max(3, len(str(design.participants)))
     return [Participant(id=f"P{i + 1:0{width}d}", index=i,

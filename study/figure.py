@@ -2,11 +2,9 @@
 
 from __future__ import annotations
 
-from pathlib import Path
+import io
 
 import numpy as np
-
-from hri_sim.atomic import atomic_path
 
 PANELS = (("robot_eye_contact_realised", "robot looks at person\n(realised)"),
           ("robot_gaze_commanded", "robot looks at person\n(commanded)"),
@@ -15,8 +13,8 @@ PANELS = (("robot_eye_contact_realised", "robot looks at person\n(realised)"),
 COLOURS = {"connection": "#2a7fbf", "awkward": "#d9633b"}
 
 
-def gaze_figure(rows: list[dict], summary: dict, conditions: tuple[str, ...], path: Path,
-                title: str) -> None:
+def gaze_figure(rows: list[dict], summary: dict, conditions: tuple[str, ...], title: str) -> bytes:
+    """The figure as PNG bytes (written by the caller, with the other outputs)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -29,11 +27,13 @@ def gaze_figure(rows: list[dict], summary: dict, conditions: tuple[str, ...], pa
             x = i + (j - (len(conditions) - 1) / 2) * width
             d = summary["conditions"][c][measure]
             values = [100 * r[measure] for r in rows if r["condition"] == c]
-            low, high = (100 * v for v in d["ci95"])
-            ax.bar(x, 100 * d["mean"], width * 0.9, color=COLOURS.get(c, "grey"), alpha=0.35,
+            mean = 100 * d["mean"]
+            ax.bar(x, mean, width * 0.9, color=COLOURS.get(c, "grey"), alpha=0.35,
                    label=c if i == 0 else None)
-            ax.errorbar(x, 100 * d["mean"], yerr=[[100 * d["mean"] - low], [high - 100 * d["mean"]]],
-                        color="black", capsize=4, lw=1.2)
+            if None not in d["ci95"]:        # no interval from a single participant
+                low, high = (100 * v for v in d["ci95"])
+                ax.errorbar(x, mean, yerr=[[mean - low], [high - mean]], color="black",
+                            capsize=4, lw=1.2)
             ax.scatter(x + rng.uniform(-width * 0.25, width * 0.25, len(values)), values, s=9,
                        color=COLOURS.get(c, "grey"), alpha=0.9, zorder=3)
     ax.set_xticks(range(len(PANELS)), [label for _, label in PANELS])
@@ -43,6 +43,7 @@ def gaze_figure(rows: list[dict], summary: dict, conditions: tuple[str, ...], pa
     ax.legend(frameon=False, loc="upper right")
     ax.grid(axis="y", alpha=0.3)
     fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, format="png")
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png")
     plt.close(fig)
+    return buffer.getvalue()

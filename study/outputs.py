@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import csv
 import io
+import json
 from pathlib import Path
 
-from hri_sim.atomic import write_json, write_text
+from hri_sim.atomic import atomic_path, write_text
 from study.analysis import analyse
 from study.design import StudyDesign
 from study.figure import gaze_figure
@@ -28,10 +29,16 @@ def write_outputs(design: StudyDesign, rows: list[dict], out: Path) -> dict:
                           "seconds": list(design.seconds), "seed": design.seed,
                           "kinematic": design.kinematic},
                **analyse(rows, design.conditions)}
-    write_text(out / "participants.csv", participants_csv(rows))
-    write_json(out / "summary.json", summary)
     title = (f"{design.participants} simulated participants, "
              f"{'kinematic' if design.kinematic else 'physics'}, seed {design.seed}")
-    gaze_figure(rows, summary, design.conditions, out / "gaze.png", title)
-    write_text(out / "report.md", study_report(design, summary))
+    # Everything is made before anything is written, so a failure writes nothing.
+    table = participants_csv(rows)
+    summary_text = json.dumps(summary, indent=2, allow_nan=False) + "\n"
+    figure = gaze_figure(rows, summary, design.conditions, title)
+    report = study_report(design, summary)
+    write_text(out / "participants.csv", table)
+    write_text(out / "summary.json", summary_text)
+    with atomic_path(out / "gaze.png") as tmp:
+        tmp.write_bytes(figure)
+    write_text(out / "report.md", report)
     return summary

@@ -9,8 +9,12 @@ from study.design import StudyDesign
 PAPER_ROBOT_GAZE = {"connection": 0.75, "awkward": 0.50}
 
 
-def _pct(x: float) -> str:
-    return f"{100 * x:.1f} %"
+def _pct(x: float | None) -> str:
+    return "n/a" if x is None else f"{100 * x:.1f} %"
+
+
+def _num(x: float | None, sign: int = 1) -> str:
+    return "n/a" if x is None else f"{sign * x:.2f}"
 
 
 def _p(p: float | None) -> str:
@@ -57,9 +61,9 @@ def study_report(design: StudyDesign, summary: dict) -> str:
             "",
             f"Told to maximise connection, the robot made {100 * abs(diff):.1f} percentage points "
             f"{more} eye contact than when told to maximise awkwardness "
-            f"(Welch's t = {sign * (contact['welch_t'] or 0):.2f}, {_p(contact['welch_p'])}; "
+            f"(Welch's t = {_num(contact['welch_t'], sign)}, {_p(contact['welch_p'])}; "
             f"Mann-Whitney {_p(contact['mann_whitney_p'])}; Cohen's d = "
-            f"{sign * (contact['cohens_d'] or 0):.2f}).",
+            f"{_num(contact['cohens_d'], sign)}).",
             "",
             f"The paper's human study found about {_pct(PAPER_ROBOT_GAZE['connection'])} against "
             f"{_pct(PAPER_ROBOT_GAZE['awkward'])}, {100 * paper_diff:+.0f} points. Those numbers "

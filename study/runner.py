@@ -122,8 +122,14 @@ def run_study(design: StudyDesign, out: Path, workers: int | None = None, engine
         else:
             with ProcessPoolExecutor(max_workers=workers) as pool:
                 futures = [pool.submit(run_participant, *job) for job in jobs]
-                for future in as_completed(futures):
-                    finished(future.result())
+                try:
+                    for future in as_completed(futures):
+                        finished(future.result())
+                except BaseException:
+                    # Keep what finished (already written); start nothing more.
+                    for future in futures:
+                        future.cancel()
+                    raise
     bar.close()
     return [rows[p.id] for p in people]
 

@@ -22,10 +22,17 @@ def test_replay_reports_each_file_and_the_overall_agreement():
     run = hri_sim("replay", *files)
     lines = run.stdout.strip().splitlines()
     assert run.returncode == 1                       # the header-only file is an error
-    assert "header only" in next(l for l in lines if HEADER_ONLY_LOG.name in l)
+    assert "error" in next(l for l in lines if HEADER_ONLY_LOG.name in l)
+    assert "header only" in run.stderr
     assert lines[-1].startswith("agreement: 0.")
     assert lines[-1].endswith(f"over {2 * 537 + 161} decisions")
     assert "truncated last line" in run.stderr and "Traceback" not in run.stderr
+
+
+def test_replay_of_nothing_readable_is_bad_input(tmp_path):
+    run = hri_sim("replay", str(HEADER_ONLY_LOG), str(tmp_path / "missing.txt"))
+    assert run.returncode == 2
+    assert "nan" not in run.stdout and "no log could be read" in run.stderr
 
 
 def test_replay_of_regular_logs_agrees_fully_and_exits_zero():

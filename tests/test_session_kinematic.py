@@ -115,6 +115,11 @@ def test_session_command_writes_a_summary(tmp_path):
     (["--seconds", "0"], "positive"),
     (["--seconds", "nan"], "positive"),
     (["--physics-hz", "1000"], "whole multiple"),
+    (["--physics-hz", "3"], "physics_hz"),
+    (["--seed", "-1"], "seed"),
+    (["--seconds", "1e9"], "at most"),
+    (["--solver", "GUROBI"], "only the miqp backend"),
+    (["--human-rate", "4"], "switches/s"),
 ])
 def test_session_bad_input_is_one_line_and_writes_nothing(tmp_path, args, message):
     out = tmp_path / "never"

@@ -135,12 +135,25 @@ def test_study_writes_its_four_outputs_and_refuses_another_studys_folder(tmp_pat
     (["--conditions", "connection,happy"], "unknown condition"),
     (["--seconds", "90-60"], "LOW <= HIGH"), (["--seconds", "abc"], "LOW-HIGH"),
     (["--engine", "spark"], "invalid choice"),
+    (["--seconds", "0.01-0.04"], "seconds"),
+    (["--seed", "-3"], "seed"),
 ])
 def test_study_bad_input_is_one_line(tmp_path, args, message):
     run = hri_sim("study", "--kinematic", "--quiet", "--out", str(tmp_path / "s"), *args)
     assert run.returncode == 2
     assert len(run.stderr.strip().splitlines()) == 1 and message in run.stderr
     assert not (tmp_path / "s").exists()
+
+
+def test_a_study_of_one_participant_per_condition_reports_undefined_statistics_as_null(tmp_path):
+    out = tmp_path / "pilot"
+    run = hri_sim("study", "--participants", "2", "--seconds", "5-6", "--kinematic", "--quiet",
+                  "--workers", "1", "--out", str(out))
+    assert run.returncode == 0, run.stderr
+    assert run.stderr == ""
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["conditions"]["connection"]["staring"]["sd"] is None
+    assert (out / "gaze.png").exists() and "n/a" in (out / "report.md").read_text()
 
 
 def test_kinematic_gaze_statistics_stay_in_their_bands():

@@ -33,7 +33,7 @@ def add_parser(sub) -> None:
 def run(args) -> int:
     mpcs = {}
     results = []
-    failed = False
+    unreadable = 0
     print(f"{'log':<28} {'goal':<10} {'decisions':>9} {'agreement':>9}")
     for path in args.files:
         name = path.rsplit("/", 1)[-1]
@@ -44,8 +44,9 @@ def run(args) -> int:
             for w in caught:
                 print(f"hri-sim replay: warning: {w.message}", file=sys.stderr)
         except LogFormatError as exc:
-            print(f"{name:<28} {'-':<10} {'-':>9} {'error':>9}  {exc}")
-            failed = True
+            print(f"{name:<28} {'-':<10} {'-':>9} {'error':>9}")
+            print(f"hri-sim replay: error: {exc}", file=sys.stderr)
+            unreadable += 1
             continue
         goal = infer_goal(log) if args.goal == "auto" else args.goal
         if goal not in mpcs:
@@ -54,7 +55,10 @@ def run(args) -> int:
         result = replay_log(log, mpcs[goal], goal)
         results.append(result)
         print(f"{name:<28} {goal:<10} {result.decisions:>9} {result.agreement:>9.4f}")
+    if not results:
+        print("hri-sim replay: error: no log could be read", file=sys.stderr)
+        return 2
     agreement, decisions = overall_agreement(results)
     print(f"median solve: {median_ms(results):.3f} ms ({args.backend})")
     print(f"agreement: {agreement:.4f} over {decisions} decisions")
-    return 1 if failed else 0
+    return 1 if unreadable else 0
