@@ -35,15 +35,10 @@ class SyntheticHuman:
         p = traits.gaze_switch_rate * dt
         if not 0.0 < p <= 1.0:
             raise InvalidInput(f"gaze_switch_rate: rate * dt must be in (0, 1], got {p:.3f}")
-        self.traits = traits
         self._p_switch = p
         self._rng = rng
         self._looking = int(rng.random() < traits.p_initially_looking)
         self._first = True
-
-    @property
-    def looking(self) -> int:
-        return self._looking
 
     def step(self) -> int:
         """The gaze during the coming control step (the first step keeps the initial gaze)."""

@@ -19,13 +19,11 @@ SCALARS = "Scalars:scalars"
 @dataclass
 class Series:
     steps: list = field(default_factory=list)
-    sim_time_ns: list = field(default_factory=list)
     values: list = field(default_factory=list)
 
-    def ordered(self) -> tuple[np.ndarray, np.ndarray, list]:
+    def ordered(self) -> tuple[np.ndarray, list]:
         order = np.argsort(np.asarray(self.steps), kind="stable")
-        return (np.asarray(self.steps)[order], np.asarray(self.sim_time_ns)[order],
-                [self.values[i] for i in order])
+        return np.asarray(self.steps)[order], [self.values[i] for i in order]
 
 
 @dataclass
@@ -35,13 +33,12 @@ class RecordingContents:
     series: dict[str, Series]
     images: dict[str, int]
     entities: set[str]
-    duration_s: float
 
     def scalar(self, path: str) -> np.ndarray:
         """A one-value-per-row series as an array in step order."""
         if path not in self.series:
             raise UserError(f"{self.path}: not a session recording (no {path})")
-        _, _, values = self.series[path].ordered()
+        _, values = self.series[path].ordered()
         return np.array([v[0] for v in values], dtype=float)
 
 
@@ -65,7 +62,6 @@ def _read(path: Path, rrc) -> RecordingContents:
     properties: dict[str, dict] = {}
     images: dict[str, int] = defaultdict(int)
     entities: set[str] = set()
-    last_ns = 0
     try:
         reader = rrc.RrdReader(path)
         if not reader.recordings():
@@ -82,16 +78,11 @@ def _read(path: Path, rrc) -> RecordingContents:
             if entity.startswith("__"):
                 continue
             entities.add(entity)
-            if "sim_time" in names:
-                times = batch.column("sim_time").cast("int64").to_numpy()
-                if times.size:
-                    last_ns = max(last_ns, int(times.max()))
             if entity.startswith("cameras/") and entity.endswith("/image"):
                 images[entity.split("/")[1]] += batch.num_rows
             elif SCALARS in names and "step" in names:
                 s = series[entity]
                 s.steps.extend(batch.column("step").to_pylist())
-                s.sim_time_ns.extend(batch.column("sim_time").cast("int64").to_pylist())
                 s.values.extend(batch.column(SCALARS).to_pylist())
     except UserError:
         raise
@@ -101,8 +92,7 @@ def _read(path: Path, rrc) -> RecordingContents:
     if "complete" not in properties:
         raise UserError(f"{path}: truncated or unfinished recording (no 'complete' marker)")
     return RecordingContents(path=path, properties={k: _unwrap(v) for k, v in properties.items()},
-                             series=dict(series), images=dict(images), entities=entities,
-                             duration_s=last_ns / 1e9)
+                             series=dict(series), images=dict(images), entities=entities)
 
 
 def _unwrap(values: dict) -> dict:

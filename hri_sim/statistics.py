@@ -10,7 +10,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-#: Fields of a summary that depend on the wall clock, not on the seed.
+#: Fields of a summary that depend on the wall clock, not on the seed. (With the
+#: miqp backend on a loaded machine, time-outs and so the decisions themselves can
+#: depend on it too; the exact backend never times out.)
 TIMING_FIELDS = ("mpc_solve_ms_median", "mpc_solve_ms_p99", "deadline_misses", "wall_s",
                  "realtime_factor")
 

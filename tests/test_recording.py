@@ -53,7 +53,7 @@ def test_the_recording_holds_frames_scene_signals_and_properties(recorded):
     assert session["goal"] == "connection" and session["seed"] == 4 and session["fps"] == FPS
     assert set(contents.properties["versions"]) >= {"mujoco", "cvxpy", "rerun_sdk", "hri_sim"}
     # The prediction at each solve spans the horizon.
-    _, _, predictions = contents.series["mpc/prediction/connection"].ordered()
+    _, predictions = contents.series["mpc/prediction/connection"].ordered()
     assert {len(p) for p in predictions} == {8}
     assert rrc.RrdReader(recorded / "session.rrd").blueprints(), "no blueprint stored"
 

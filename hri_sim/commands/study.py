@@ -7,6 +7,7 @@ import re
 from pathlib import Path
 
 from hri_sim.commands.options import int_in
+from study.runner import ENGINES, RECORD_CHOICES
 
 
 def seconds_range(text: str) -> tuple[float, float]:
@@ -33,10 +34,10 @@ def add_parser(sub) -> None:
     p.add_argument("--seed", type=int, default=0, help="the study's one seed (default: %(default)s)")
     p.add_argument("--workers", type=int_in(1, 1024), default=None,
                    help="local processes (default: one per core)")
-    p.add_argument("--engine", choices=("local", "ray"), default="local",
+    p.add_argument("--engine", choices=ENGINES, default="local",
                    help="local processes, or a Ray cluster at RAY_ADDRESS (default: %(default)s)")
     p.add_argument("--kinematic", action="store_true", help="sessions without physics")
-    p.add_argument("--record", choices=("none", "first", "all"), default="none",
+    p.add_argument("--record", choices=RECORD_CHOICES, default="none",
                    help="session recordings in DIR/recordings: none, the first participant of "
                         "each condition, or all (default: %(default)s)")
     p.add_argument("--out", type=Path, default=None, help="default: logs/study-SEED")
