@@ -20,7 +20,7 @@ from dm_env import specs
 
 from hri_sim.human import SyntheticHuman
 from hri_sim.interaction import Interaction
-from hri_sim.perception import GroundTruth
+from hri_sim.perception import make_perceiver
 from hri_sim.randomness import independent_streams
 
 
@@ -31,7 +31,7 @@ class EyeContactEnv(dm_env.Environment):
         """config: a hri_sim.session.SessionConfig (goal, seconds, seed, body, ...)."""
         self.config = config
         self.model = config.model()
-        self.perceiver = perceiver or GroundTruth()
+        self.perceiver = perceiver          # None: the config's perception, per episode
         self._episode = 0
         self._reset_next = True
 
@@ -40,12 +40,15 @@ class EyeContactEnv(dm_env.Environment):
         from hri_sim.session import make_body
         # Episode e of seed s is reproducible: its own streams from (s, e).
         streams = independent_streams(np.random.SeedSequence([self.config.seed, self._episode]),
-                                      ("human", "body"))
+                                      ("human", "body", "perception"))
         self._episode += 1
         human = SyntheticHuman(self.config.human, self.model.dt,
                                np.random.default_rng(streams["human"]))
         self.body = make_body(self.config, np.random.default_rng(streams["body"]))
-        self._interaction = Interaction(self.model, human, self.perceiver, self.body)
+        perceiver = self.perceiver or make_perceiver(
+            self.config.perception, np.random.default_rng(streams["perception"]),
+            self.config.wizard_delay_steps, self.config.wizard_error)
+        self._interaction = Interaction(self.model, human, perceiver, self.body)
         self._last = None
         self._reset_next = False
         return dm_env.restart(self._observation())

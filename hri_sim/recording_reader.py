@@ -118,7 +118,7 @@ def signals_from_recording(contents: RecordingContents) -> SessionSignals:
 
 #: Configuration fields of summary.json that the recording's properties carry.
 SESSION_FIELDS = ("goal", "seed", "seconds", "physics_hz", "kinematic", "backend", "eyelids",
-                  "human_gaze_switch_rate")
+                  "perception", "human_gaze_switch_rate")
 
 
 def inspect_recording(path: str | Path) -> dict:

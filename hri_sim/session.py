@@ -24,7 +24,7 @@ from controllers.eye_contact.mpc import MAX_EXACT_HORIZON
 from hri_sim.embodiment import Embodiment, KinematicBody
 from hri_sim.human import HumanTraits, SyntheticHuman
 from hri_sim.interaction import Interaction, StepRecord
-from hri_sim.perception import GazePerceiver, GroundTruth
+from hri_sim.perception import GazePerceiver, make_perceiver
 from hri_sim.planning import Planner, SolveRecord
 from hri_sim.randomness import independent_streams
 from hri_sim.statistics import SessionSignals, summarize
@@ -52,6 +52,9 @@ class SessionConfig:
     eyelids: bool = True                # False: the paper's robot, whose lid motors burnt out
     deadline_s: float | None = None     # default: one control step
     scene: str | None = None            # an MJCF scene file; default mjcf/scene.xml
+    perception: str = "truth"           # or "wizard" (hri_sim.perception.Wizard)
+    wizard_delay_steps: int = 1
+    wizard_error: float = 0.05
     # Named variants of the model for sensitivity checks: constants replaced, e.g.
     # (("gamma13", 1.0),), and "gamma14_scale" multiplying the goal's own switching
     # gain, e.g. (("gamma14_scale", -1.0),) flips its sign.
@@ -84,6 +87,8 @@ class SessionConfig:
         if self.human.gaze_switch_rate * model.dt > 1.0:
             raise InvalidInput(f"human gaze_switch_rate: at most {1 / model.dt:g} switches/s "
                                f"(one a control step), got {self.human.gaze_switch_rate:g}")
+        make_perceiver(self.perception, np.random.default_rng(0), self.wizard_delay_steps,
+                       self.wizard_error)           # validates the perception settings
         if not 0 < self.eye_contact_tolerance_deg < 90:
             raise InvalidInput(f"eye_contact_tolerance_deg: expected 0..90, got "
                                f"{self.eye_contact_tolerance_deg!r}")
@@ -128,6 +133,7 @@ class SessionResult:
         return {"goal": c.goal, "seed": c.seed, "seconds": c.seconds,
                 "physics_hz": None if c.kinematic else c.physics_hz,
                 "kinematic": c.kinematic, "backend": c.backend, "eyelids": c.eyelids,
+                "perception": c.perception,
                 "human_gaze_switch_rate": c.human.gaze_switch_rate,
                 **stats, "wall_s": self.wall_s,
                 "realtime_factor": simulated / self.wall_s if self.wall_s > 0 else float("inf")}
@@ -144,7 +150,7 @@ def run_session(config: SessionConfig, body: Embodiment | None = None,
     t0 = time.perf_counter()
     try:
         model = config.model()
-        streams = independent_streams(config.seed, ("human", "body"))
+        streams = independent_streams(config.seed, ("human", "body", "perception"))
         human = SyntheticHuman(config.human, model.dt, streams["human"])
         planner = Planner(make_mpc(model, config.backend, config.solver),
                           deadline_s=config.deadline_s if config.deadline_s is not None else model.dt)
@@ -152,7 +158,9 @@ def run_session(config: SessionConfig, body: Embodiment | None = None,
             body = make_body(config, streams["body"])
         if recorder is not None and hasattr(body, "attach_recorder"):
             body.attach_recorder(recorder, config.physics_hz)
-        interaction = Interaction(model, human, perceiver or GroundTruth(), body)
+        perceiver = perceiver or make_perceiver(config.perception, streams["perception"],
+                                                config.wizard_delay_steps, config.wizard_error)
+        interaction = Interaction(model, human, perceiver, body)
         result = _loop(config, interaction, planner)
     except BaseException:
         if recorder is not None:

@@ -36,6 +36,13 @@ def add_parser(sub) -> None:
                    help="lids fixed open, as the paper's robot after its lid motors burnt out")
     p.add_argument("--tolerance-deg", type=positive_float, default=5.0,
                    help="eye contact: eye axes within this angle of the person's eyes (default: %(default)s)")
+    p.add_argument("--perception", choices=("truth", "wizard"), default="truth",
+                   help="what the MPC is told of the person's gaze: the truth, or a modelled "
+                        "wizard (late, sometimes wrong) (default: %(default)s)")
+    p.add_argument("--wizard-delay-steps", type=int, default=1, metavar="N",
+                   help="the wizard's delay in 1/3 s control steps (default: %(default)s)")
+    p.add_argument("--wizard-error", type=float, default=0.05, metavar="P",
+                   help="the wizard's chance of a wrong report per step (default: %(default)s)")
     p.add_argument("--scene", default=None, metavar="MJCF",
                    help="the MuJoCo scene (default: the repository's mjcf/scene.xml)")
     add_backend_options(p)
@@ -61,7 +68,9 @@ def run(args) -> int:
                            backend=args.backend, solver=args.solver,
                            human=HumanTraits(gaze_switch_rate=args.human_rate),
                            eye_contact_tolerance_deg=args.tolerance_deg,
-                           eyelids=not args.no_eyelids, scene=args.scene)
+                           eyelids=not args.no_eyelids, scene=args.scene,
+                           perception=args.perception, wizard_delay_steps=args.wizard_delay_steps,
+                           wizard_error=args.wizard_error)
     if not config.kinematic:
         from hri_sim.world import load_model
         load_model(config.scene)          # a missing or broken scene fails before any output
