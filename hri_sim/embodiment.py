@@ -64,17 +64,10 @@ class PhysicalBody:
         self.lids = Eyelids(lid_rng, enabled=eyelids)
         self._blinks_seen = 0
         self._cos_tolerance = float(np.cos(np.radians(tolerance_deg)))
-        m = world.model
-        # Sampled every physics step: the robot's eye cameras and the person's view
-        # (axes and positions), the person's eyes and the robot's eye centres.
-        self._cams = np.array([m.cam(c).id for c in ("left_eye", "right_eye", "human_view")])
-        self._sites = np.array([m.site(s).id for s in
-                                ("human_eyes", "left_eye_center", "right_eye_center")])
+        # The gaze sensors (hri_sim.world.GAZE_SENSORS), one row per physics step.
+        self._sensors = np.zeros((substeps, world.model.nsensordata))
         self._neck, self._eyes = world_module.NECK, world_module.EYES
         self._human_neck = world_module.HUMAN_NECK
-        self._axis = np.zeros((substeps, 3, 3))
-        self._cam_pos = np.zeros((substeps, 3, 3))
-        self._site_pos = np.zeros((substeps, 3, 3))
         self._step_index = 0
         self._physics_steps = 0
         self.recorder = None
@@ -111,23 +104,27 @@ class PhysicalBody:
         t0 = self._step_index * self.control_dt
         times = t0 + w.physics_dt * np.arange(1, self.substeps + 1)
         lid_targets = self.lids.targets(times, eye_tilt)
-        d = w.data
-        cams, sites = self._cams, self._sites
-        axis, cam_pos, site_pos = self._axis, self._cam_pos, self._site_pos
-        recorder, dt = self.recorder, self.control_dt
-        for k in range(self.substeps):
-            w.step(1, lid_targets[k:k + 1])
-            # A camera looks along its -z axis (the third column of its rotation).
-            axis[k] = -d.cam_xmat[cams][:, 2::3]
-            cam_pos[k] = d.cam_xpos[cams]
-            site_pos[k] = d.site_xpos[sites]
-            self._physics_steps += 1
-            if recorder is not None and self._physics_steps % recorder.sample_every == 0:
+        rows = self._sensors
+        recorder = self.recorder
+        # Step in chunks that end where the recorder samples (one chunk without one).
+        every = recorder.sample_every if recorder is not None else self.substeps
+        k = 0
+        while k < self.substeps:
+            n = min(every - self._physics_steps % every, self.substeps - k)
+            w.step(n, lid_targets[k:k + n], record=rows[k:k + n])
+            k += n
+            self._physics_steps += n
+            if recorder is not None and self._physics_steps % every == 0:
                 # Stamped with the control step its time falls in.
-                recorder.on_sample(self._physics_steps, d.time, int(d.time / dt + 1e-9))
-        robot_contact = self._within_tolerance(axis[:, :2], cam_pos[:, :2], site_pos[:, :1])
-        robot_eyes = site_pos[:, 1:].mean(axis=1, keepdims=True)
-        person_looks = self._within_tolerance(axis[:, 2:], cam_pos[:, 2:], robot_eyes)
+                t = w.data.time
+                recorder.on_sample(self._physics_steps, t, int(t / self.control_dt + 1e-9))
+        # A camera looks along its -z axis; cameras: left eye, right eye, person's view.
+        gaze = rows[:, 0:9].reshape(-1, 3, 3)
+        origin = rows[:, 9:18].reshape(-1, 3, 3)
+        sites = rows[:, 18:27].reshape(-1, 3, 3)     # person's eyes, robot's eye centres
+        robot_contact = self._within_tolerance(-gaze[:, :2], origin[:, :2], sites[:, :1])
+        robot_eyes = sites[:, 1:].mean(axis=1, keepdims=True)
+        person_looks = self._within_tolerance(-gaze[:, 2:], origin[:, 2:], robot_eyes)
         self._step_index += 1
         blinks = len(self.lids.blinks(times[-1]))
         started, self._blinks_seen = blinks - self._blinks_seen, blinks

@@ -51,6 +51,13 @@ LIDS = np.array([6, 7])                 # left, right upper lid
 HUMAN_NECK = np.array([8, 9])           # human_neck_pan, human_neck_tilt
 EYE_NAMES = ("left", "right")
 
+# The scene's gaze sensors, in order (mjcf/scene.xml): camera z axes, camera
+# positions, then the eye centres. A body samples them every physics step.
+GAZE_CAMERAS = ("left_eye", "right_eye", "human_view")
+GAZE_SITES = ("human_eyes", "left_eye_center", "right_eye_center")
+GAZE_SENSORS = tuple(f"{c}_zaxis" for c in GAZE_CAMERAS) + tuple(f"{c}_pos" for c in GAZE_CAMERAS) \
+    + tuple(f"{s}_pos" for s in GAZE_SITES)
+
 DEFAULT_PHYSICS_DT = 0.002
 DEFAULT_EYE_CONTACT_DEG = 5.0  # the "cone of gaze" people accept as eye contact is
 #                                about +-4-5 deg at 1 m (Gamer & Hecht 2007)
@@ -110,6 +117,10 @@ class World:
             raise UserError("MJCF scene: every actuated joint must be a hinge")
         if np.any(m.actuator_trnid[act, 0] != jnt):
             raise UserError("MJCF scene: each <joint>_motor must drive its own joint")
+        names = [m.sensor(i).name for i in range(m.nsensor)]
+        if tuple(names[:len(GAZE_SENSORS)]) != GAZE_SENSORS or m.nsensordata < 3 * len(GAZE_SENSORS):
+            raise UserError(f"MJCF scene: expected the gaze sensors {list(GAZE_SENSORS)} first, "
+                            f"in that order (see mjcf/scene.xml)")
         self.qpos_idx = m.jnt_qposadr[jnt].copy()
         self.dof_idx = m.jnt_dofadr[jnt].copy()
         self.ctrl_idx = act
@@ -183,11 +194,14 @@ class World:
     def physics_dt(self) -> float:
         return float(self.model.opt.timestep)
 
-    def step(self, n: int = 1, lid_targets: np.ndarray | None = None) -> None:
+    def step(self, n: int = 1, lid_targets: np.ndarray | None = None,
+             record: np.ndarray | None = None) -> None:
         """Advance n physics steps with the PD every step.
 
         lid_targets: optional (n, 2) upper-lid targets, one row per physics step
         (from controllers.eyelids.Eyelids.targets); otherwise targets stay fixed.
+        record: optional (n, model.nsensordata) array that receives the scene's
+        sensors (GAZE_SENSORS) at every step, for measurements per physics step.
         """
         m, d = self.model, self.data
         qpos, qvel, qfrc_bias, ctrl = d.qpos, d.qvel, d.qfrc_bias, d.ctrl
@@ -198,23 +212,23 @@ class World:
             if lid_targets.shape != (n, LIDS.size):
                 raise UserError(f"lid_targets: expected shape ({n}, {LIDS.size}), "
                                 f"found {lid_targets.shape}")
+        if record is not None and record.shape != (n, m.nsensordata):
+            raise UserError(f"record: expected shape ({n}, {m.nsensordata}), found {record.shape}")
         torque = self.pd.torque
         target, tau = self.targets, self.torque
         step1, step2 = mujoco.mj_step1, mujoco.mj_step2
+        sensors = d.sensordata
         if contiguous:
             q, qd, bias, u = qpos[qs], qvel[qds], qfrc_bias[qds], ctrl[us]  # views
-            if lid_targets is None:
-                for _ in range(n):
-                    step1(m, d)  # positions and velocities: fresh qfrc_bias
-                    torque(q, qd, target, bias, u)
-                    step2(m, d)
-            else:
-                lid = target[LIDS[0]:LIDS[-1] + 1]
-                for k in range(n):
-                    step1(m, d)
+            lid = target[LIDS[0]:LIDS[-1] + 1]
+            for k in range(n):
+                step1(m, d)  # positions and velocities: fresh qfrc_bias and sensors
+                if lid_targets is not None:
                     lid[:] = lid_targets[k]
-                    torque(q, qd, target, bias, u)
-                    step2(m, d)
+                torque(q, qd, target, bias, u)
+                step2(m, d)
+                if record is not None:
+                    record[k] = sensors
             tau[:] = u
         else:  # general layout: gather and scatter through the index arrays
             for k in range(n):
@@ -224,6 +238,15 @@ class World:
                 torque(qpos[self.qpos_idx], qvel[self.dof_idx], target,
                        qfrc_bias[self.dof_idx], tau)
                 ctrl[self.ctrl_idx] = tau
+                step2(m, d)
+                if record is not None:
+                    record[k] = sensors
+
+    def sensor_slices(self) -> dict[str, slice]:
+        """Where each named sensor's values sit in a row of ``record``."""
+        m = self.model
+        return {m.sensor(i).name: slice(int(m.sensor_adr[i]), int(m.sensor_adr[i] + m.sensor_dim[i]))
+                for i in range(m.nsensor)}
 
     # -- read-outs (name look-ups: once per control step, not per physics step) ---
 

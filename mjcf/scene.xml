@@ -28,6 +28,20 @@
     <camera name="scene" pos="0.69 -2.3 1.75" xyaxes="1 0 0 0 0.1580 0.9874" fovy="40"/>
   </worldbody>
 
+  <!-- Gaze measurements, sampled every physics step (hri_sim/world.py GAZE_SENSORS):
+       each camera's z axis (it looks along -z) and position, and the eye centres. -->
+  <sensor>
+    <framezaxis name="left_eye_zaxis" objtype="camera" objname="left_eye"/>
+    <framezaxis name="right_eye_zaxis" objtype="camera" objname="right_eye"/>
+    <framezaxis name="human_view_zaxis" objtype="camera" objname="human_view"/>
+    <framepos name="left_eye_pos" objtype="camera" objname="left_eye"/>
+    <framepos name="right_eye_pos" objtype="camera" objname="right_eye"/>
+    <framepos name="human_view_pos" objtype="camera" objname="human_view"/>
+    <framepos name="human_eyes_pos" objtype="site" objname="human_eyes"/>
+    <framepos name="left_eye_center_pos" objtype="site" objname="left_eye_center"/>
+    <framepos name="right_eye_center_pos" objtype="site" objname="right_eye_center"/>
+  </sensor>
+
   <keyframe>
     <!-- The robot faces the mannequin's eyes (1.2 m ahead, 0.10 m higher: neck
          tilted up 4.1 deg) with its eyes converged on them (1.5 deg each), lids

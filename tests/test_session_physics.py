@@ -101,3 +101,27 @@ def test_session_command_with_physics(tmp_path):
     assert run.returncode == 0, run.stderr
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["physics_hz"] == 600 and summary["kinematic"] is False
+
+
+def test_the_gaze_sensors_agree_with_the_worlds_read_outs():
+    import mujoco
+
+    from hri_sim.world import World
+
+    def moving_world():
+        world = World(physics_dt=1 / 600)
+        world.set_targets(neck_pan=0.3, left_eye_tilt=0.2)
+        return world
+
+    recorded = moving_world()
+    rows = np.zeros((50, recorded.model.nsensordata))
+    recorded.step(50, record=rows)
+    # Row k holds the sensors of the positions step k started from: after 49 steps.
+    reference = moving_world()
+    reference.step(49)
+    mujoco.mj_forward(reference.model, reference.data)
+    sensors = recorded.sensor_slices()
+    np.testing.assert_allclose(-rows[49][sensors["left_eye_zaxis"]],
+                               reference.gaze_direction("left"), atol=1e-9)
+    np.testing.assert_allclose(rows[49][sensors["human_eyes_pos"]],
+                               reference.human_eye_position(), atol=1e-9)
