@@ -34,6 +34,11 @@ class RecordingContents:
     images: dict[str, int]
     entities: set[str]
 
+    def steps_and_values(self, path: str) -> tuple[np.ndarray, np.ndarray]:
+        """A one-value-per-row series: (steps, values) in step order."""
+        steps, values = self.series[path].ordered()
+        return steps, np.array([v[0] for v in values], dtype=float)
+
     def scalar(self, path: str) -> np.ndarray:
         """A one-value-per-row series as an array in step order."""
         if path not in self.series:
@@ -42,8 +47,12 @@ class RecordingContents:
         return np.array([v[0] for v in values], dtype=float)
 
 
-def read_recording(path: str | Path) -> RecordingContents:
-    """Every scalar series, the properties and image counts of a recording."""
+def read_recording(path: str | Path, require_complete: bool = True) -> RecordingContents:
+    """Every scalar series, the properties and image counts of a recording.
+
+    require_complete: refuse a session recording without its final 'complete'
+    property (a truncated or unfinished file); other recordings pass False.
+    """
     import rerun.chunk as rrc
     path = Path(path)
     if path.is_dir():
@@ -54,7 +63,10 @@ def read_recording(path: str | Path) -> RecordingContents:
     # is the one line the user gets.
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        return _read(path, rrc)
+        contents = _read(path, rrc)
+    if require_complete and "complete" not in contents.properties:
+        raise UserError(f"{path}: truncated or unfinished recording (no 'complete' marker)")
+    return contents
 
 
 def _read(path: Path, rrc) -> RecordingContents:
@@ -89,8 +101,6 @@ def _read(path: Path, rrc) -> RecordingContents:
     except Exception as exc:  # noqa: BLE001 - the reader's errors are not typed
         message = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise UserError(f"{path}: not a readable recording ({message})") from None
-    if "complete" not in properties:
-        raise UserError(f"{path}: truncated or unfinished recording (no 'complete' marker)")
     return RecordingContents(path=path, properties={k: _unwrap(v) for k, v in properties.items()},
                              series=dict(series), images=dict(images), entities=entities)
 

@@ -22,10 +22,9 @@ import numpy as np
 from controllers.assistive.model import CARRIED, INPUT_NAMES, POSITION, STATE_NAMES
 from hri_sim.assist.world import AssistResult
 from hri_sim.atomic import atomic_path
-from hri_sim.errors import UserError
+from hri_sim.recording_reader import read_recording
 
 APPLICATION_ID = "hri-sim-assist"
-SCALARS = "Scalars:scalars"
 ROBOT_SIZE = (0.6, 0.6, 0.5)
 
 
@@ -87,31 +86,10 @@ def write_recording(result: AssistResult, target: str | Path) -> None:
 
 def read_scalars(path: str | Path) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     """Every scalar series in a recording: entity -> (steps, values), in step order."""
-    import rerun.chunk as rrc
-
-    path = Path(path)
-    if not path.is_file():
-        raise UserError(f"{path}: no such file")
-    found: dict[str, tuple[list, list]] = {}
-    try:
-        for chunk in rrc.RrdReader(path).stream():
-            batch = chunk.to_record_batch()
-            names = batch.schema.names
-            if SCALARS not in names or "step" not in names:
-                continue
-            steps, values = found.setdefault(chunk.entity_path.lstrip("/"), ([], []))
-            steps.extend(batch.column("step").to_pylist())
-            values.extend(v[0] for v in batch.column(SCALARS).to_pylist())
-    except Exception as exc:  # noqa: BLE001 - the reader's errors are not typed
-        raise UserError(f"{path}: not a readable recording ({exc})") from None
-    out = {}
-    for entity, (steps, values) in found.items():
-        order = np.argsort(steps, kind="stable")
-        out[entity] = (np.asarray(steps)[order], np.asarray(values, dtype=float)[order])
-    return out
+    contents = read_recording(path, require_complete=False)
+    return {entity: contents.steps_and_values(entity) for entity in contents.series}
 
 
 def read_entities(path: str | Path) -> set[str]:
     """The entity paths a recording holds."""
-    import rerun.chunk as rrc
-    return {chunk.entity_path.lstrip("/") for chunk in rrc.RrdReader(Path(path)).stream()}
+    return read_recording(path, require_complete=False).entities
