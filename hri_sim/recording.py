@@ -38,6 +38,7 @@ import rerun.blueprint as rrb
 
 from hri_sim.errors import UserError
 from hri_sim.planning import SOURCES
+from hri_sim.render_pool import RenderPool, default_render_workers
 from hri_sim.rendering import CAMERAS, CameraRenderer
 
 APPLICATION_ID = "hri-sim"
@@ -60,6 +61,8 @@ class RecordingOptions:
     height: int = 240
     fps: float = 10.0
     sample_hz: float = 30.0          # body poses and joint signals
+    render_workers: int | None = None  # processes rendering frames; None: one per core
+                                       # (up to 4); 0: render in the session's process
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.fps) and self.fps > 0):
@@ -68,6 +71,8 @@ class RecordingOptions:
             raise UserError(f"sample_hz: expected a positive rate, got {self.sample_hz!r}")
         if self.width <= 0 or self.height <= 0:
             raise UserError(f"frame size: expected positive, got {self.width}x{self.height}")
+        if self.render_workers is not None and self.render_workers < 0:
+            raise UserError(f"render_workers: expected >= 0, got {self.render_workers}")
 
 
 def _every(physics_hz: float, rate_hz: float) -> int:
@@ -84,6 +89,7 @@ class SessionRecorder:
         self.rec = rr.RecordingStream(APPLICATION_ID, recording_id=f"{self.path.stem}-{os.getpid()}")
         self.rec.save(str(self._tmp))
         self._renderer: CameraRenderer | None = None
+        self._pool = None
         self._world = None
         self.frames = {name: 0 for name in CAMERAS}
         self._sample_t: list[float] = []
@@ -100,45 +106,74 @@ class SessionRecorder:
         self._world = world
         self.sample_every = _every(physics_hz, self.options.sample_hz)
         self.frame_every = _every(physics_hz, self.options.fps)
-        if self.options.render:
-            self._renderer = CameraRenderer(world.model, self.options.width, self.options.height)
-        _log_static_scene(self.rec, world.model, self.options)
+        o = self.options
+        if o.render:
+            workers = default_render_workers() if o.render_workers is None else o.render_workers
+            if workers:
+                self._pool = RenderPool(world.scene_path, o.width, o.height, CAMERAS, workers)
+            else:
+                self._renderer = CameraRenderer(world.model, o.width, o.height)
+        _log_static_scene(self.rec, world.model, o)
 
     def on_sample(self, physics_step: int, t: float, control_step: int) -> None:
         """Called by the body every ``sample_every`` physics steps."""
-        d = self._world.data
+        import mujoco
+        m, d = self._world.model, self._world.data
+        # After a physics step the positions are new but the kinematics (body and
+        # camera frames) are still those the step started from: bring them up to
+        # date for the poses and frames of time t. The next step recomputes them
+        # from the positions anyway, so the physics is not touched.
+        mujoco.mj_kinematics(m, d)
+        mujoco.mj_camlight(m, d)
         self._sample_t.append(t)
         self._sample_step.append(control_step)
         self._poses.append(d.xpos[1:].copy())
         self._quats.append(d.xquat[1:].copy())
         w = self._world
         self._joints.append(np.stack([w.data.qpos[w.qpos_idx], w.targets, w.torque]))
-        if self._renderer is not None and physics_step % self.frame_every == 0:
-            self.rec.set_time(STEP, sequence=control_step)
-            self.rec.set_time(SIM_TIME, duration=t)
-            for name in CAMERAS:
-                jpeg = self._renderer.jpeg(d, name)
-                self.rec.log(f"cameras/{name}/image",
-                             rr.EncodedImage(contents=jpeg, media_type="image/jpeg"))
-                self.frames[name] += 1
+        if physics_step % self.frame_every == 0:
+            if self._pool is not None:
+                self._pool.submit((control_step, t), d.qpos)
+                for key, jpegs in self._pool.finished():
+                    self._log_frame(key, jpegs)
+            elif self._renderer is not None:
+                self._log_frame((control_step, t), {name: self._renderer.jpeg(d, name)
+                                                    for name in CAMERAS})
+
+    def _log_frame(self, key: tuple[int, float], jpegs: dict[str, bytes]) -> None:
+        control_step, t = key
+        self.rec.set_time(STEP, sequence=control_step)
+        self.rec.set_time(SIM_TIME, duration=t)
+        for name, jpeg in jpegs.items():
+            self.rec.log(f"cameras/{name}/image", rr.EncodedImage(contents=jpeg, media_type="image/jpeg"))
+            self.frames[name] += 1
 
     # -- at the end ----------------------------------------------------------------
     def finish(self, result) -> Path:
         """Log the session's signals from its result, then close and rename the file."""
         try:
+            if self._pool is not None:
+                for key, jpegs in self._pool.finished(wait=True):
+                    self._log_frame(key, jpegs)
             self._log_result(result)
             self.rec.flush()
         finally:
             self.rec.disconnect()
-            if self._renderer is not None:
-                self._renderer.close()
+            self._close_renderers()
         os.replace(self._tmp, self.path)
         return self.path
+
+    def _close_renderers(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+        if self._pool is not None:
+            self._pool.close()
 
     def abort(self) -> None:
         """Drop the partial file (an interrupted session leaves no recording)."""
         try:
             self.rec.disconnect()
+            self._close_renderers()
         finally:
             self._tmp.unlink(missing_ok=True)
 

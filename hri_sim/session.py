@@ -166,9 +166,9 @@ def run_session(config: SessionConfig, body: Embodiment | None = None,
         if recorder is not None:
             recorder.abort()
         raise
-    result.wall_s = time.perf_counter() - t0
     if recorder is not None:
         recorder.finish(result)
+    result.wall_s = time.perf_counter() - t0    # the whole session, its recording included
     return result
 
 

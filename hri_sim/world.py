@@ -100,6 +100,7 @@ class World:
         """
         if not 0.0 < physics_dt <= 0.01:
             raise UserError(f"physics_dt: expected 0 < dt <= 0.01 s, found {physics_dt}")
+        self.scene_path = Path(path) if path is not None else SCENE_PATH
         self.model = load_model(path)
         self.model.opt.timestep = physics_dt
         self.data = mujoco.MjData(self.model)

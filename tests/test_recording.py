@@ -135,3 +135,31 @@ def test_inspect_prints_json(recorded):
     assert run.returncode == 0
     report = json.loads(run.stdout)
     assert report["contents"]["control_steps"] == SECONDS * 3
+
+
+def test_recording_does_not_change_the_session(tmp_path):
+    from hri_sim.statistics import TIMING_FIELDS
+    config = SessionConfig(seconds=8, seed=8)
+    plain = run_session(config).summary()
+    recorded = run_session(config, recorder=SessionRecorder(tmp_path / "r.rrd",
+                                                            RecordingOptions(fps=2))).summary()
+    strip = lambda d: {k: v for k, v in d.items() if k not in TIMING_FIELDS}  # noqa: E731
+    assert strip(plain) == strip(recorded)
+
+
+def test_frames_rendered_by_workers_equal_frames_rendered_in_process(tmp_path):
+    def left_eye_frames(workers):
+        path = tmp_path / f"w{workers}.rrd"
+        run_session(SessionConfig(seconds=2, seed=6),
+                    recorder=SessionRecorder(path, RecordingOptions(fps=5, render_workers=workers)))
+        frames = {}
+        for chunk in rrc.RrdReader(path).stream():
+            if chunk.entity_path == "/cameras/left_eye/image":
+                batch = chunk.to_record_batch()
+                for t, blob in zip(batch.column("sim_time").cast("int64").to_pylist(),
+                                   batch.column("EncodedImage:blob").to_pylist()):
+                    frames[t] = bytes(blob[0])
+        return frames
+
+    in_process, pooled = left_eye_frames(0), left_eye_frames(2)
+    assert len(in_process) == 10 and in_process == pooled

@@ -8,7 +8,7 @@ import json
 from pathlib import Path
 
 from hri_sim.atomic import ensure_output_dir, write_json
-from hri_sim.commands.options import add_backend_options, positive_float
+from hri_sim.commands.options import add_backend_options, int_in, positive_float
 from hri_sim.human import HumanTraits
 
 
@@ -28,6 +28,9 @@ def add_parser(sub) -> None:
                    help="camera frames per simulated second (default: %(default)s)")
     p.add_argument("--size", type=frame_size, default=(320, 240), metavar="WxH",
                    help="camera frame size (default: 320x240)")
+    p.add_argument("--render-workers", type=int_in(0, 64), default=None, metavar="N",
+                   help="processes that render frames (default: one per core, up to 4; "
+                        "0: in the session's own process)")
     p.add_argument("--physics-hz", type=int, default=600,
                    help="physics rate, a whole multiple of the 3 Hz control rate (default: %(default)s)")
     p.add_argument("--human-rate", type=positive_float, default=0.2,
@@ -78,7 +81,7 @@ def run(args) -> int:
     from hri_sim.recording import RecordingOptions, SessionRecorder
     recorder = SessionRecorder(out / "session.rrd", RecordingOptions(
         render=not (args.no_render or config.kinematic), width=args.size[0], height=args.size[1],
-        fps=args.fps))
+        fps=args.fps, render_workers=args.render_workers))
     result = run_session(config, recorder=recorder)
     summary = result.summary()
     write_json(out / "summary.json", summary)

@@ -1,0 +1,109 @@
+"""Offscreen rendering in worker processes, so that frames render on every core.
+
+Software rasterising takes 7-8 ms a 320x240 frame and is single-threaded, while a
+session's physics needs well under one core: the session sends each frame's joint
+positions (a few hundred bytes) to a worker, which has its own copy of the model
+and its own EGL context, renders the cameras and returns JPEG bytes. Frames come
+back in any order; each carries its time.
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import os
+import queue
+from pathlib import Path
+
+import numpy as np
+
+from hri_sim.errors import UserError
+
+_STOP = None
+
+
+def _worker(scene: str, width: int, height: int, cameras: tuple[str, ...], tasks, results) -> None:
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    import mujoco
+
+    from hri_sim.rendering import CameraRenderer
+    from hri_sim.world import load_model
+    try:
+        model = load_model(scene)
+        data = mujoco.MjData(model)
+        renderer = CameraRenderer(model, width, height, cameras)
+    except Exception as exc:  # noqa: BLE001 - reported to the session, which raises it
+        results.put(("error", str(exc)))
+        return
+    results.put(("ready", None))
+    while (task := tasks.get()) is not _STOP:
+        key, qpos = task
+        data.qpos[:] = qpos
+        mujoco.mj_kinematics(model, data)
+        mujoco.mj_camlight(model, data)
+        results.put(("frame", (key, {name: renderer.jpeg(data, name) for name in cameras})))
+    renderer.close()
+
+
+class RenderPool:
+    """Workers rendering ``cameras`` of the scene at ``scene`` from joint positions."""
+
+    def __init__(self, scene: str | Path, width: int, height: int, cameras: tuple[str, ...],
+                 workers: int):
+        context = mp.get_context("spawn")     # a fresh process: its own GL context
+        self._tasks = context.Queue()
+        self._results = context.Queue()
+        self._workers = [context.Process(target=_worker, daemon=True,
+                                         args=(str(scene), width, height, cameras, self._tasks,
+                                               self._results))
+                         for _ in range(workers)]
+        for w in self._workers:
+            w.start()
+        self._pending = 0
+        self._ready = 0
+        self._frames: list = []
+        while self._ready < workers:
+            self._receive(block=True)
+
+    def _receive(self, block: bool) -> bool:
+        try:
+            kind, payload = self._results.get(block=block, timeout=60 if block else None)
+        except queue.Empty:
+            if block:
+                self.close()
+                raise UserError("offscreen rendering: a render worker stopped answering") from None
+            return False
+        if kind == "error":
+            self.close()
+            raise UserError(payload)
+        if kind == "ready":
+            self._ready += 1
+        else:
+            self._pending -= 1
+            self._frames.append(payload)
+        return True
+
+    def submit(self, key, qpos: np.ndarray) -> None:
+        self._tasks.put((key, np.array(qpos)))
+        self._pending += 1
+
+    def finished(self, wait: bool = False) -> list:
+        """The frames rendered so far (all of them, when ``wait``): [(key, {camera: jpeg})]."""
+        while self._receive(block=False):
+            pass
+        while wait and self._pending:
+            self._receive(block=True)
+        frames, self._frames = self._frames, []
+        return frames
+
+    def close(self) -> None:
+        for _ in self._workers:
+            self._tasks.put(_STOP)
+        for w in self._workers:
+            w.join(timeout=5)
+            if w.is_alive():
+                w.terminate()
+
+
+def default_render_workers() -> int:
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    return max(1, min(4, cores or 1))
