@@ -193,3 +193,15 @@ def test_study_records_the_sessions_it_is_asked_to(tmp_path, record, expected):
         participant = f.stem.split("-")[0]
         row = next(r for r in rows if r["participant"] == participant)
         assert inspect_recording(f)["summary"]["robot_gaze_commanded"] == row["robot_gaze_commanded"]
+
+
+def test_recorded_physics_sessions_render_inside_study_workers(tmp_path):
+    from hri_sim.recording_reader import inspect_recording
+    design = StudyDesign(participants=2, seed=4, seconds=(3.0, 4.0))
+    out = prepare_output(tmp_path / "s", design, False)
+    run_study(design, out, workers=2, progress=False, record="first")
+    files = sorted((out / "recordings").glob("*.rrd"))
+    assert len(files) == 2
+    for f in files:
+        frames = inspect_recording(f)["contents"]["frames"]
+        assert set(frames) == {"left_eye", "human_view", "scene"} and min(frames.values()) >= 29
