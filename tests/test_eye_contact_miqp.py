@@ -88,6 +88,17 @@ def test_unknown_or_unsuitable_solvers_are_rejected(solver, message):
         make_mpc(model_for("connection"), "miqp", solver)
 
 
+@pytest.mark.parametrize("field, value", [("duration", 159.9), ("threshold", 30.0),
+                                          ("connection", 300.0), ("connection", -60.0)])
+def test_states_outside_the_big_m_range_are_refused_by_name(field, value):
+    from controllers.eye_contact import SolveInput
+    fields = dict(connection=40.0, awkwardness=5.0, duration=1.0, threshold=6.3, human_gaze=0,
+                  switched=0)
+    fields[field] = value
+    with pytest.raises(InvalidInput, match=field):
+        MIQPMPC(model_for("connection")).solve(SolveInput(**fields))
+
+
 def test_unknown_backend_is_rejected():
     with pytest.raises(InvalidInput, match="backend"):
         make_mpc(model_for("connection"), "gurobi")
