@@ -17,6 +17,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import bisect
+
 import numpy as np
 
 from controllers.errors import InvalidInput
@@ -75,6 +77,7 @@ class Eyelids:
         self.closed = float(closed)
         self.tilt_gain = float(tilt_gain)
         self._blinks: list[Blink] = []
+        self._onsets: list[float] = []   # the blinks' onsets, for bisection
         self._next_onset = self._interval()  # the first blink comes after one interval
 
     def _interval(self) -> float:
@@ -86,15 +89,20 @@ class Eyelids:
             onset = self._next_onset
             duration = float(self.rng.uniform(*self.duration_range))
             self._blinks.append(Blink(onset, duration))
+            self._onsets.append(onset)
             # No blink starts before the previous one has ended.
             self._next_onset = onset + max(self._interval(), duration)
 
     def blinks(self, t_end: float) -> list[Blink]:
         """All blinks with onset up to t_end (s); empty when disabled."""
+        return self._blinks[:self.count(t_end)]
+
+    def count(self, t_end: float) -> int:
+        """How many blinks start at or before t_end (s), without listing them."""
         if not self.enabled:
-            return []
+            return 0
         self._extend(t_end)
-        return [b for b in self._blinks if b.onset <= t_end]
+        return bisect.bisect_right(self._onsets, t_end)
 
     def closure(self, times: np.ndarray) -> np.ndarray:
         """Commanded closure in [0, 1] at each time (0 open, 1 closed)."""
@@ -105,7 +113,10 @@ class Eyelids:
         t_max = float(times.max())
         self._extend(t_max)
         t_min = float(times.min())
-        for b in self._blinks:
+        # Onsets are in time order: start at the first blink that can still be on at
+        # t_min (none lasts longer than the longest duration), stop past t_max.
+        first = bisect.bisect_left(self._onsets, t_min - self.duration_range[1])
+        for b in self._blinks[first:]:
             if b.onset > t_max:
                 break
             if b.onset + b.duration < t_min:

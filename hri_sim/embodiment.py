@@ -126,7 +126,7 @@ class PhysicalBody:
         robot_eyes = sites[:, 1:].mean(axis=1, keepdims=True)
         person_looks = self._within_tolerance(-gaze[:, 2:], origin[:, 2:], robot_eyes)
         self._step_index += 1
-        blinks = len(self.lids.blinks(times[-1]))
+        blinks = self.lids.count(times[-1])
         started, self._blinks_seen = blinks - self._blinks_seen, blinks
         return StepOutcome(eye_contact=float(robot_contact.mean()),
                            mutual_gaze=float((robot_contact & person_looks).mean()),
