@@ -317,14 +317,7 @@ def _log_properties(rec, result, options: RecordingOptions, frames: dict) -> Non
     import hri_sim
     c = result.config
     rec.send_property("session", rr.AnyValues(
-        goal=c.goal, seed=int(c.seed), seconds=float(c.seconds),
-        physics_hz=int(c.physics_hz), kinematic=bool(c.kinematic), backend=c.backend,
-        eyelids=bool(c.eyelids), perception=c.perception,
-        wizard_delay_steps=int(c.wizard_delay_steps), wizard_error=float(c.wizard_error),
-        human_gaze_switch_rate=float(c.human.gaze_switch_rate),
-        horizon=int(c.horizon), control_horizon=int(c.control_horizon),
-        eye_contact_tolerance_deg=float(c.eye_contact_tolerance_deg),
-        dt=float(result.signals.dt), control_steps=len(result.signals.robot_gaze),
+        **c.describe(), dt=float(result.signals.dt), control_steps=len(result.signals.robot_gaze),
         render=bool(options.render), width=options.width, height=options.height,
         fps=float(options.fps), sample_hz=float(options.sample_hz)))
     rec.send_property("versions", rr.AnyValues(

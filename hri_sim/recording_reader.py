@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from hri_sim.errors import UserError
-from hri_sim.statistics import SessionSignals, summarize
+from hri_sim.statistics import SessionSignals, session_fields, summarize
 
 SCALARS = "Scalars:scalars"
 
@@ -126,20 +126,12 @@ def signals_from_recording(contents: RecordingContents) -> SessionSignals:
         deadline_misses=int(c.scalar("mpc/deadline_miss").sum()))
 
 
-#: Configuration fields of summary.json that the recording's properties carry.
-SESSION_FIELDS = ("goal", "seed", "seconds", "physics_hz", "kinematic", "backend", "eyelids",
-                  "perception", "human_gaze_switch_rate")
-
-
 def inspect_recording(path: str | Path) -> dict:
     """The session statistics recomputed from a recording, and what the file holds."""
     contents = read_recording(path)
     session = contents.properties.get("session", {})
     stats = summarize(signals_from_recording(contents))
-    summary = {k: session[k] for k in SESSION_FIELDS if k in session}
-    if summary.get("kinematic"):
-        summary["physics_hz"] = None
-    summary.update(stats)
+    summary = {**session_fields(session), **stats}
     return {"summary": summary,
             "contents": {"file": str(contents.path),
                          "size_mb": contents.path.stat().st_size / 1e6,

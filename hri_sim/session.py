@@ -27,7 +27,7 @@ from hri_sim.interaction import Interaction, StepRecord
 from hri_sim.perception import GazePerceiver, make_perceiver
 from hri_sim.planning import Planner, SolveRecord
 from hri_sim.randomness import independent_streams
-from hri_sim.statistics import SessionSignals, summarize
+from hri_sim.statistics import SessionSignals, session_fields, summarize
 
 
 MIN_PHYSICS_HZ, MAX_PHYSICS_HZ = 300, 6000    # the world's timestep range, 0.17-3.3 ms
@@ -104,6 +104,17 @@ class SessionConfig:
         return EyeContactModel(goal=goal, horizon=self.horizon,
                                control_horizon=self.control_horizon, **changes)
 
+    def describe(self) -> dict:
+        """The configuration as plain values (summary.json, recording properties)."""
+        return {"goal": self.goal, "seed": int(self.seed), "seconds": float(self.seconds),
+                "physics_hz": int(self.physics_hz), "kinematic": bool(self.kinematic),
+                "backend": self.backend, "eyelids": bool(self.eyelids),
+                "perception": self.perception, "wizard_delay_steps": int(self.wizard_delay_steps),
+                "wizard_error": float(self.wizard_error),
+                "human_gaze_switch_rate": float(self.human.gaze_switch_rate),
+                "horizon": int(self.horizon), "control_horizon": int(self.control_horizon),
+                "eye_contact_tolerance_deg": float(self.eye_contact_tolerance_deg)}
+
     @property
     def control_steps(self) -> int:
         # As the original: ceil(seconds / dt) steps.
@@ -130,12 +141,7 @@ class SessionResult:
         c = self.config
         stats = summarize(self.signals)
         simulated = len(self.signals.robot_gaze) * self.signals.dt
-        return {"goal": c.goal, "seed": c.seed, "seconds": c.seconds,
-                "physics_hz": None if c.kinematic else c.physics_hz,
-                "kinematic": c.kinematic, "backend": c.backend, "eyelids": c.eyelids,
-                "perception": c.perception,
-                "human_gaze_switch_rate": c.human.gaze_switch_rate,
-                **stats, "wall_s": self.wall_s,
+        return {**session_fields(c.describe()), **stats, "wall_s": self.wall_s,
                 "realtime_factor": simulated / self.wall_s if self.wall_s > 0 else float("inf")}
 
 

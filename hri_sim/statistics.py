@@ -17,6 +17,20 @@ TIMING_FIELDS = ("mpc_solve_ms_median", "mpc_solve_ms_p99", "deadline_misses", "
                  "realtime_factor")
 
 
+#: What a summary says of the session itself, before its statistics.
+SESSION_FIELDS = ("goal", "seed", "seconds", "physics_hz", "kinematic", "backend", "eyelids",
+                  "perception", "human_gaze_switch_rate")
+
+
+def session_fields(values) -> dict:
+    """A summary's session fields from a mapping that has them (a configuration's
+    ``describe()``, or a recording's session property)."""
+    out = {k: values[k] for k in SESSION_FIELDS if k in values}
+    if out.get("kinematic"):
+        out["physics_hz"] = None          # no physics ran
+    return out
+
+
 @dataclass(frozen=True)
 class SessionSignals:
     """Per control step k (K steps of dt seconds) and per MPC solve."""
