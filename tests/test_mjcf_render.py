@@ -38,6 +38,11 @@ def chromaticity(pixels):
     return mean / mean.sum()
 
 
+def centre_of(view: np.ndarray) -> np.ndarray:
+    """The 12x12 pixels in the middle of a frame."""
+    return view[HEIGHT // 2 - 6:HEIGHT // 2 + 6, WIDTH // 2 - 6:WIDTH // 2 + 6]
+
+
 def skin_like(patch):
     r, g, b = patch.reshape(-1, 3).mean(axis=0)
     return r > g > b and r - b > 40
@@ -61,8 +66,7 @@ def test_closed_lids_cover_the_eye_in_the_left_eye_camera(world, renderer):
 def test_the_mannequins_face_is_centred_in_the_left_eye_at_home(world, renderer):
     world.reset()
     view = render(world, renderer, "left_eye")
-    centre = view[HEIGHT // 2 - 6:HEIGHT // 2 + 6, WIDTH // 2 - 6:WIDTH // 2 + 6]
-    assert skin_like(centre)
+    assert skin_like(centre_of(view))
 
 
 def test_the_mannequins_face_leaves_the_centre_when_the_robot_looks_away(world, renderer):
@@ -75,8 +79,7 @@ def test_the_mannequins_face_leaves_the_centre_when_the_robot_looks_away(world, 
     world.targets[EYES.ravel()] = plan.eyes.ravel()
     world.step(int(0.5 / world.physics_dt))
     view = render(world, renderer, "left_eye")
-    centre = view[HEIGHT // 2 - 6:HEIGHT // 2 + 6, WIDTH // 2 - 6:WIDTH // 2 + 6]
-    assert not skin_like(centre)
+    assert not skin_like(centre_of(view))
     assert not world.eye_contact()
     world.reset()
 
@@ -84,5 +87,4 @@ def test_the_mannequins_face_leaves_the_centre_when_the_robot_looks_away(world, 
 def test_the_human_view_shows_the_robots_face_in_the_centre(world, renderer):
     world.reset()
     view = render(world, renderer, "human_view")
-    centre = view[HEIGHT // 2 - 6:HEIGHT // 2 + 6, WIDTH // 2 - 6:WIDTH // 2 + 6]
-    assert skin_like(centre)
+    assert skin_like(centre_of(view))
