@@ -141,7 +141,10 @@ class Eyelids:
         times = np.atleast_1d(np.asarray(times, dtype=float))
         if not self.enabled:
             return np.full((times.size, self.n_lids), self.rest)
-        tilt = np.broadcast_to(np.asarray(eye_tilt, dtype=float), (self.n_lids,))
-        open_ = np.clip(self.rest - self.tilt_gain * tilt, *LID_RANGE)
+        tilt = np.asarray(eye_tilt, dtype=float)
+        if tilt.shape != (self.n_lids,):
+            tilt = np.broadcast_to(tilt, (self.n_lids,))
+        # np.clip, written out (this runs once a control step)
+        open_ = np.minimum(np.maximum(self.rest - self.tilt_gain * tilt, LID_RANGE[0]), LID_RANGE[1])
         c = self.closure(times)[:, None]
         return open_[None, :] + c * (self.closed - open_[None, :])

@@ -24,7 +24,9 @@ head pose: eye target = planned gaze - current head angle.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -52,20 +54,95 @@ class HeadGeometry:
     neck_range: np.ndarray = field(default_factory=lambda: np.array([[-np.pi, np.pi]] * 2))
     eye_range: np.ndarray = field(default_factory=lambda: np.array([[-np.pi, np.pi]] * 2))
 
+    @cached_property
+    def fixed(self) -> "_FixedGeometry":
+        """The geometry as plain floats, for the scalar maths run twice a control step."""
+        return _FixedGeometry(self)
+
     def to_base(self, point_world: np.ndarray) -> np.ndarray:
         """A world point in the base frame."""
-        return self.base_rot.T @ (np.asarray(point_world, dtype=float) - self.base_pos)
+        return np.array(self.fixed.to_base(point_world))
 
     def head_pose(self, neck: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Head (neck_tilt frame) origin and rotation in the base frame for neck (pan, tilt)."""
-        r_pan = rot_z(neck[0])
-        r_head = r_pan @ rot_y(-neck[1])
-        return self.pan_origin + r_pan @ self.tilt_offset, r_head
+        origin, r_head = self.fixed.head_pose(float(neck[0]), float(neck[1]))
+        return np.array(origin), np.array(r_head)
 
     def eye_centres(self, neck: np.ndarray) -> np.ndarray:
         """(n_eyes, 3) eye centres in the base frame for neck (pan, tilt)."""
         origin, r_head = self.head_pose(neck)
         return origin + self.eye_offsets @ r_head.T
+
+
+class _FixedGeometry:
+    """A HeadGeometry's vectors as tuples of floats, and its kinematics on them.
+
+    A control step plans two gazes; in Python floats a plan takes a few
+    microseconds, where the same maths on 3-vectors in numpy took tens (the cost
+    of each small array operation, not of the arithmetic).
+    """
+
+    def __init__(self, g: HeadGeometry):
+        self.base_pos = tuple(float(v) for v in g.base_pos)
+        self.base_rot = tuple(tuple(float(v) for v in row) for row in g.base_rot)
+        self.pan_origin = tuple(float(v) for v in g.pan_origin)
+        self.tilt_offset = tuple(float(v) for v in g.tilt_offset)
+        self.eye_offsets = tuple(tuple(float(v) for v in e) for e in g.eye_offsets)
+        # The eyes' midpoint height in the head frame (facing_angles).
+        self.eye_height = float(np.mean(g.eye_offsets[:, 2]))
+        self.neck_range = tuple(tuple(float(v) for v in row) for row in g.neck_range)
+        self.eye_range = tuple(tuple(float(v) for v in row) for row in g.eye_range)
+
+    def to_base(self, p) -> tuple[float, float, float]:
+        """base_rot^T (p - base_pos)."""
+        (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = self.base_rot
+        x, y, z = (float(p[0]) - self.base_pos[0], float(p[1]) - self.base_pos[1],
+                   float(p[2]) - self.base_pos[2])
+        return (r00 * x + r10 * y + r20 * z, r01 * x + r11 * y + r21 * z,
+                r02 * x + r12 * y + r22 * z)
+
+    def head_pose(self, pan: float, tilt: float):
+        """Head origin and rotation (nested tuples) in the base frame."""
+        cp, sp = math.cos(pan), math.sin(pan)
+        ox, oy, oz = self.tilt_offset
+        px, py, pz = self.pan_origin
+        origin = (px + cp * ox - sp * oy, py + sp * ox + cp * oy, pz + oz)
+        return origin, pan_tilt_rotation(pan, tilt)
+
+    def facing(self, t) -> tuple[float, float]:
+        """facing_angles on a base-frame point."""
+        px, py, pz = self.pan_origin
+        x0, x1, x2 = t[0] - px, t[1] - py, t[2] - pz
+        pan = math.atan2(x1, x0)
+        c, s = math.cos(pan), math.sin(pan)
+        ox, oy, oz = self.tilt_offset
+        # rot_z(-pan) @ x - tilt_offset
+        l0, l1, h = c * x0 + s * x1 - ox, c * x1 - s * x0 - oy, x2 - oz
+        r = math.hypot(l0, l1)
+        rho = math.hypot(r, h)
+        c_z = self.eye_height
+        if rho <= abs(c_z) + 1e-9:
+            raise InvalidInput(f"gaze target {list(t)}: too close to the head's tilt axis")
+        tilt = math.acos(min(max(c_z / rho, -1.0), 1.0)) - math.atan2(r, h)
+        return pan, tilt
+
+    def eyes(self, pan: float, tilt: float, t) -> list[tuple[float, float]]:
+        """eye_angles on a base-frame point: [(pan, tilt)] per eye."""
+        (ox, oy, oz), ((r00, r01, r02), (r10, r11, r12), (r20, r21, r22)) = self.head_pose(pan, tilt)
+        x, y, z = t[0] - ox, t[1] - oy, t[2] - oz
+        l0, l1, l2 = (r00 * x + r10 * y + r20 * z, r01 * x + r11 * y + r21 * z,
+                      r02 * x + r12 * y + r22 * z)        # r_head^T (x - o)
+        out = []
+        for ex, ey, ez in self.eye_offsets:
+            d0, d1, d2 = l0 - ex, l1 - ey, l2 - ez
+            out.append((math.atan2(d1, d0), math.atan2(d2, math.hypot(d0, d1))))
+        return out
+
+
+def pan_tilt_rotation(pan: float, tilt: float):
+    """rot_z(pan) @ rot_y(-tilt) as nested tuples: a frame whose +x points at (pan, tilt)."""
+    cp, sp, ct, st = math.cos(pan), math.sin(pan), math.cos(tilt), math.sin(tilt)
+    return ((cp * ct, -sp, -cp * st), (sp * ct, cp, -sp * st), (st, 0.0, ct))
 
 
 def rot_z(a: float) -> np.ndarray:
@@ -96,34 +173,30 @@ def facing_angles(geom: HeadGeometry, target_base: np.ndarray) -> np.ndarray:
     solves  h cos(t) - r sin(t) = c_z  for the midpoint's height c_z above the
     tilt axis (r, h: the target's distance and height from the tilt axis).
     """
-    x = np.asarray(target_base, dtype=float) - geom.pan_origin
-    pan = np.arctan2(x[1], x[0])
-    local = rot_z(-pan) @ x - geom.tilt_offset
-    r, h = np.hypot(local[0], local[1]), local[2]
-    c_z = geom.eye_offsets[:, 2].mean()
-    rho = np.hypot(r, h)
-    if rho <= abs(c_z) + 1e-9:
-        raise InvalidInput(f"gaze target {target_base}: too close to the head's tilt axis")
-    tilt = np.arccos(np.clip(c_z / rho, -1.0, 1.0)) - np.arctan2(r, h)
-    return np.array([pan, tilt])
+    return np.array(geom.fixed.facing([float(v) for v in target_base]))
 
 
 def eye_angles(geom: HeadGeometry, neck: np.ndarray, target_base: np.ndarray) -> np.ndarray:
     """(n_eyes, 2) eye (pan, tilt) that fixate target with the neck at (pan, tilt)."""
-    origin, r_head = geom.head_pose(neck)
-    local = (np.asarray(target_base, dtype=float) - origin) @ r_head  # r_head^T (x - o)
-    d = local[None, :] - geom.eye_offsets
-    return np.stack([np.arctan2(d[:, 1], d[:, 0]),
-                     np.arctan2(d[:, 2], np.hypot(d[:, 0], d[:, 1]))], axis=1)
+    return np.array(geom.fixed.eyes(float(neck[0]), float(neck[1]),
+                                    [float(v) for v in target_base]))
 
 
 def head_share(eccentricity: np.ndarray, eye_only_range: float) -> np.ndarray:
     """The head's part of a gaze shift: the excess of |eccentricity| over the eye-only range."""
-    e = np.asarray(eccentricity, dtype=float)
-    size = float(np.hypot(*e))
+    return np.array(_head_share(float(eccentricity[0]), float(eccentricity[1]), eye_only_range))
+
+
+def _head_share(e0: float, e1: float, eye_only_range: float) -> tuple[float, float]:
+    size = math.hypot(e0, e1)
     if size <= eye_only_range:
-        return np.zeros(2)
-    return e * (size - eye_only_range) / size
+        return 0.0, 0.0
+    scale = (size - eye_only_range) / size
+    return e0 * scale, e1 * scale
+
+
+def _clip(v: float, low_high: tuple[float, float]) -> float:
+    return min(max(v, low_high[0]), low_high[1])
 
 
 @dataclass(frozen=True)
@@ -156,18 +229,21 @@ class GazeController:
 
     def plan(self, target_world: np.ndarray) -> GazePlan:
         """Neck and eye targets to look at a world point, and remember the neck target."""
-        g = self.geometry
+        g = self.geometry.fixed
         target = g.to_base(target_world)
-        facing = facing_angles(g, target)
-        neck = self.neck + head_share(facing - self.neck, self.eye_only_range)
-        # np.clip and np.allclose, written out: the same values without their Python-level
-        # overhead (this runs twice a control step).
-        neck = np.minimum(np.maximum(neck, g.neck_range[:, 0]), g.neck_range[:, 1])
-        eyes = eye_angles(g, neck, target)
-        clipped = np.minimum(np.maximum(eyes, g.eye_range[:, 0]), g.eye_range[:, 1])
-        self.neck = neck
-        reachable = bool((np.abs(clipped - eyes) <= 1e-8 + 1e-5 * np.abs(eyes)).all())
-        return GazePlan(neck=neck, eyes=clipped, reachable=reachable)
+        facing_pan, facing_tilt = g.facing(target)
+        pan0, tilt0 = float(self.neck[0]), float(self.neck[1])
+        share_pan, share_tilt = _head_share(facing_pan - pan0, facing_tilt - tilt0,
+                                            self.eye_only_range)
+        pan = _clip(pan0 + share_pan, g.neck_range[0])
+        tilt = _clip(tilt0 + share_tilt, g.neck_range[1])
+        eyes = g.eyes(pan, tilt, target)
+        clipped = [(_clip(p, g.eye_range[0]), _clip(t, g.eye_range[1])) for p, t in eyes]
+        # np.allclose's test, elementwise: clipping moved no eye target.
+        reachable = all(abs(c - e) <= 1e-8 + 1e-5 * abs(e)
+                        for ce, ee in zip(clipped, eyes) for c, e in zip(ce, ee))
+        self.neck = np.array((pan, tilt))
+        return GazePlan(neck=self.neck, eyes=np.array(clipped), reachable=reachable)
 
 
 class LookAway:
@@ -224,15 +300,16 @@ class LookAway:
         if self._offset is None:
             self.draw()
         direction, radius = self._offset
-        origin = np.asarray(origin, dtype=float)
-        axis = np.asarray(face, dtype=float) - origin
-        dist = float(np.linalg.norm(axis))
+        ox, oy, oz = (float(v) for v in origin)
+        ax, ay, az = float(face[0]) - ox, float(face[1]) - oy, float(face[2]) - oz
+        dist = math.sqrt(ax * ax + ay * ay + az * az)
         if dist < 1e-6:
             raise InvalidInput("look-away: the face is at the robot's eyes")
-        pan, tilt = pan_tilt_of(axis)
+        pan, tilt = math.atan2(ay, ax), math.atan2(az, math.hypot(ax, ay))
         # Tilt the face direction by exactly `radius` towards `direction` (0 = to the
         # face direction's left, pi/2 = up), in the face direction's own frame.
-        local = np.array([np.cos(radius), np.sin(radius) * np.cos(direction),
-                          np.sin(radius) * np.sin(direction)])
-        world = rot_z(pan) @ rot_y(-tilt) @ local
-        return origin + dist * world
+        local = (math.cos(radius), math.sin(radius) * math.cos(direction),
+                 math.sin(radius) * math.sin(direction))
+        frame = pan_tilt_rotation(pan, tilt)
+        return np.array([o + dist * (r[0] * local[0] + r[1] * local[1] + r[2] * local[2])
+                         for o, r in zip((ox, oy, oz), frame)])

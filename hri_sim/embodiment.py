@@ -128,20 +128,23 @@ class PhysicalBody:
         sites = rows[:, 18:27].reshape(-1, 3, 3)     # person's eyes, robot's eye centres
         aims = self._aims
         aims[:, :2] = sites[:, :1]
-        aims[:, 2] = sites[:, 1:].mean(axis=1)
+        np.add(sites[:, 1], sites[:, 2], out=aims[:, 2])
+        aims[:, 2] *= 0.5                                   # the robot's eyes' midpoint
         within = self._within_tolerance(gaze, origin, aims)
         robot_contact = within[:, 0] & within[:, 1]
         person_looks = within[:, 2]
         self._step_index += 1
         blinks = self.lids.count(times[-1])
         started, self._blinks_seen = blinks - self._blinks_seen, blinks
-        return StepOutcome(eye_contact=float(robot_contact.mean()),
-                           mutual_gaze=float((robot_contact & person_looks).mean()),
+        steps = len(robot_contact)
+        return StepOutcome(eye_contact=np.count_nonzero(robot_contact) / steps,
+                           mutual_gaze=np.count_nonzero(robot_contact & person_looks) / steps,
                            blinks_started=started)
 
     def _within_tolerance(self, zaxis: np.ndarray, origin: np.ndarray, target: np.ndarray) -> np.ndarray:
         """(steps, cams) whether each camera, looking along -zaxis from origin, points at
         its target within the eye-contact tolerance. All (steps, cams, 3)."""
         to_target = target - origin
-        cos = -np.einsum("kij,kij->ki", zaxis, to_target) / np.linalg.norm(to_target, axis=2)
-        return cos >= self._cos_tolerance
+        distance = np.sqrt((to_target * to_target).sum(axis=2))
+        # cos(angle) >= cos(tolerance), with the cosine's division multiplied out
+        return -(zaxis * to_target).sum(axis=2) >= self._cos_tolerance * distance

@@ -8,6 +8,7 @@ a speed factor of 2 and its time constants divided by it.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from functools import cached_property
 
 import numpy as np
 
@@ -78,18 +79,19 @@ class EyeContactModel:
                 f"control_horizon: expected 1..{self.horizon - 1}, got {self.control_horizon}")
 
     # -- derived matrices -------------------------------------------------
-    @property
+    # Cached (read-only): the plant steps with them twice a control step.
+    @cached_property
     def A(self) -> np.ndarray:
-        return np.diag([-self.speed_factor / self.tau_connection,
-                        -self.speed_factor / self.tau_awkwardness])
+        return _read_only(np.diag([-self.speed_factor / self.tau_connection,
+                                   -self.speed_factor / self.tau_awkwardness]))
 
-    @property
+    @cached_property
     def B(self) -> np.ndarray:
         g = self
-        return self.speed_factor * np.array([
+        return _read_only(self.speed_factor * np.array([
             [g.gamma00, g.gamma01, 0.0, -g.gamma00, 0.0],
             [0.0, 0.0, g.gamma12, g.gamma13, g.goal.gamma14],
-        ])
+        ]))
 
     @property
     def y_ref(self) -> np.ndarray:
@@ -117,3 +119,8 @@ def model_for(goal: str | Goal, **changes) -> EyeContactModel:
     """The original's model for a goal given by name or object."""
     g = goal_by_name(goal) if isinstance(goal, str) else goal
     return EyeContactModel(goal=g, **changes)
+
+
+def _read_only(a: np.ndarray) -> np.ndarray:
+    a.flags.writeable = False
+    return a
