@@ -589,7 +589,8 @@ def _log_perception(rec, result, dt: float) -> None:
 
 
 def _log_properties(rec, result, options: RecordingOptions, frames: dict) -> None:
-    import cvxpy
+    from importlib.metadata import version
+
     import mujoco
 
     import hri_sim
@@ -602,7 +603,7 @@ def _log_properties(rec, result, options: RecordingOptions, frames: dict) -> Non
         render=bool(options.render), width=options.width, height=options.height,
         fps=float(options.fps), sample_hz=float(options.sample_hz)))
     rec.send_property("versions", rr.AnyValues(
-        hri_sim=hri_sim.__version__, mujoco=mujoco.__version__, cvxpy=cvxpy.__version__,
+        hri_sim=hri_sim.__version__, mujoco=mujoco.__version__, cvxpy=version("cvxpy"),
         rerun_sdk=rr.__version__, numpy=np.__version__))
     send_layout(rec, result, options.describe())
     rec.send_property("complete", rr.AnyValues(frames=int(sum(frames.values()))))
