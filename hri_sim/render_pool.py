@@ -1,6 +1,6 @@
 """Offscreen rendering in worker processes, so that frames render on every core.
 
-Software rasterising takes 7-8 ms a 320x240 frame and is single-threaded, while a
+Software rasterising takes 7-8 ms a 320x240 frame on one core, while a
 session's physics needs well under one core: the session sends each frame's joint
 positions (a few hundred bytes) to a worker, which has its own copy of the model
 and its own EGL context, renders the cameras and returns JPEG bytes. Frames come
@@ -31,6 +31,10 @@ def _worker(scene: str, width: int, height: int, cameras: tuple[str, ...], tasks
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     die_with_parent(parent_pid, signal.SIGKILL)
     os.environ.setdefault("MUJOCO_GL", "egl")
+    # Mesa's llvmpipe rasterises on its own threads (one per core by default); the
+    # workers already fill the cores, one each, so a worker rasterises in its own
+    # thread and spends no time handing each frame's tiles to the others.
+    os.environ.setdefault("LP_NUM_THREADS", "0")
     import mujoco
 
     from hri_sim.rendering import CameraRenderer
