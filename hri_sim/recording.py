@@ -251,10 +251,12 @@ class SessionRecorder:
     """Streams a session into ``path`` under a temporary name; ``finish`` renames it."""
 
     def __init__(self, path: str | Path, options: RecordingOptions = RecordingOptions(),
-                 recording_id: str | None = None, live=None):
+                 recording_id: str | None = None, live=None, name: str | None = None):
         """live: a hri_sim.live.LiveStream (same recording id) that gets every signal,
         pose and frame while the session runs; the file gets the signals at the end,
-        in one chunk an entity, so its size and content do not depend on streaming."""
+        in one chunk an entity, so its size and content do not depend on streaming.
+        name: the recording's name in a viewer's list (a study names the participant,
+        condition, policy and perception); none: the viewer shows the id."""
         self.path = Path(path)
         self.options = options
         self._tmp = self.partial_path(self.path)
@@ -275,10 +277,16 @@ class SessionRecorder:
         self.live = live
         self._streams = [self.rec] + ([live.rec] if live is not None else [])
         for rec in self._streams:
+            if name is not None:
+                rec.send_recording_name(name)
             log_series_styles(rec, default_horizon())
-        self._sent = {"steps": 0, "solves": 0, "samples": 0}   # rows already streamed live
+        # Rows already streamed live: control steps, solves, samples, and the camera
+        # perceiver's frames and per-step series.
+        self._sent = {"steps": 0, "solves": 0, "samples": 0, "seen": 0, "seen_series": 0}
         self._steps = None                  # the session's per-step arrays (on_step)
         self._solves: list = []
+        self._seen_frames: list = []        # the camera perceiver's [(step, jpeg)] so far
+        self._seen_series = None            # () -> its per-step series so far
 
     @staticmethod
     def partial_path(path: str | Path) -> Path:
@@ -305,6 +313,17 @@ class SessionRecorder:
         if self.live is not None:       # the layout from the start (resent at the end)
             self.live.rec.send_blueprint(make_blueprint(render=o.render))
 
+    def watch_perceiver(self, perceiver) -> None:
+        """Called by the session once its perceiver exists: a camera perceiver's frames
+        and series then go to the live viewer as they are made, like the other per-step
+        signals (the file gets them at the end, from the result)."""
+        if not hasattr(perceiver, "frames_kept"):
+            return
+        self._seen_frames, self._seen_series = perceiver.frames_kept, perceiver.series
+        if self.live is not None:       # the layout with the perceiver's view, from the start
+            self.live.rec.send_blueprint(make_blueprint(render=self.options.render,
+                                                        perception_frames=True))
+
     def on_step(self, steps_done: int, steps: dict, solves: list) -> None:
         """Called by the session loop after each control step with its per-step arrays
         (hri_sim.session._StepLog.values) and its solve records so far: the new rows go
@@ -325,6 +344,14 @@ class SessionRecorder:
         if len(self._sample_t) > sent["samples"]:
             self._log_samples(rec, sent["samples"])
             sent["samples"] = len(self._sample_t)
+        if self._seen_series is not None and self._steps is not None:
+            dt = self._steps["dt"]
+            _send_perception_frames(rec, self._seen_frames[sent["seen"]:], dt)
+            sent["seen"] = len(self._seen_frames)
+            series = self._seen_series()
+            rows = min(map(len, series.values()), default=0)
+            _log_perception_series(rec, series, sent["seen_series"], rows, dt)
+            sent["seen_series"] = rows
 
     def on_sample(self, physics_step: int, t: float, control_step: int) -> None:
         """Called by the body every ``sample_every`` physics steps."""
@@ -388,13 +415,16 @@ class SessionRecorder:
 
     def _finish_live(self, result) -> None:
         """The rows not streamed yet, then what only the end knows (the perception's
-        frames and series, the properties); a viewer that went away is said in one line,
-        the session and its file stand."""
+        statistics, the properties); a viewer that went away is said in one line, the
+        session and its file stand."""
         import sys
         self._steps = result.step_arrays
         self._solves = result.solves
+        if result.perception_series:            # the perceiver's, as it ended
+            self._seen_frames = result.perception_frames
+            self._seen_series = lambda: result.perception_series
         self._send_live(len(result.signals.robot_gaze))
-        _log_perception(self.live.rec, result, result.signals.dt)
+        _log_perception_statistics(self.live.rec, result)
         _log_properties(self.live.rec, result, self.options, self.frames)
         problem = self.live.close()
         if problem is not None:
@@ -571,18 +601,49 @@ def _log_static_scene(rec, model, options: RecordingOptions) -> None:
 
 def _log_perception(rec, result, dt: float) -> None:
     """The camera perceiver's frames and its statistics (nothing for other perceivers)."""
+    series = getattr(result, "perception_series", {})
+    _log_perception_series(rec, series, 0, min(map(len, series.values()), default=0), dt)
     frames = getattr(result, "perception_frames", None)
-    for path, values in getattr(result, "perception_series", {}).items():
-        steps = np.arange(len(values))
-        rec.send_columns(path, indexes=[rr.TimeColumn(STEP, sequence=steps),
-                                        rr.TimeColumn(SIM_TIME, duration=steps * dt)],
-                         columns=rr.Scalars.columns(scalars=np.asarray(values, dtype=float)))
     if not frames:
         return
+    _log_perception_frames(rec, frames, dt)
+    _log_perception_statistics(rec, result)
+
+
+def _log_perception_series(rec, series: dict, lo: int, hi: int, dt: float) -> None:
+    """Rows ``lo:hi`` of the perceiver's per-step series (one row a control step)."""
+    if hi <= lo:
+        return
+    steps = np.arange(lo, hi)
+    for path, values in series.items():
+        rec.send_columns(path, indexes=[rr.TimeColumn(STEP, sequence=steps),
+                                        rr.TimeColumn(SIM_TIME, duration=steps * dt)],
+                         columns=rr.Scalars.columns(scalars=np.asarray(values[lo:hi], dtype=float)))
+
+
+def _log_perception_frames(rec, frames: list, dt: float) -> None:
+    """The frames the perceiver decided from, [(step, jpeg)], each at its step's start."""
     for step, jpeg in frames:
         rec.set_time(STEP, sequence=step)
         rec.set_time(SIM_TIME, duration=step * dt)
         rec.log("cameras/perception/image", rr.EncodedImage(contents=jpeg, media_type="image/jpeg"))
+
+
+def _send_perception_frames(rec, frames: list, dt: float) -> None:
+    """Those frames as one chunk, sent now (the live stream: like the signals, they leave
+    with the send, not at the SDK's next batching tick)."""
+    if not frames:
+        return
+    steps = np.array([step for step, _ in frames])
+    rec.send_columns("cameras/perception/image", indexes=_solve_index(steps, dt),
+                     columns=rr.EncodedImage.columns(blob=[jpeg for _, jpeg in frames],
+                                                     media_type=["image/jpeg"] * len(frames)))
+
+
+def _log_perception_statistics(rec, result) -> None:
+    """The camera perceiver's accuracy, counts and time per frame (a recording property)."""
+    if not getattr(result, "perception_frames", None):
+        return
     summary = result.summary()
     rec.send_property("perception", rr.AnyValues(
         **{k: v for k, v in summary.items() if k.startswith("perception_")}))

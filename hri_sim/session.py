@@ -236,6 +236,8 @@ def run_session(config: SessionConfig, body: Embodiment | None = None,
                                          *config.perception_size, keep_frames=recorder is not None)
         perceiver = perceiver or make_perceiver(config.perception, streams["perception"],
                                                 config.wizard_delay_steps, config.wizard_error)
+        if recorder is not None and hasattr(recorder, "watch_perceiver"):
+            recorder.watch_perceiver(perceiver)     # its frames streamed as they are made
         interaction = Interaction(model, human, perceiver, body)
         result = _loop(config, interaction, policy, progress, pacer,
                        on_step=getattr(recorder, "on_step", None))

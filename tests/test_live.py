@@ -164,6 +164,49 @@ def test_the_live_stream_gets_each_steps_rows_as_the_step_ends(tmp_path):
         result.signals.x[:, 0], abs=0)
 
 
+def test_the_camera_perceivers_frames_and_series_stream_as_each_step_ends(tmp_path):
+    """A clock that always says the send is due: the frame the perceiver decided from at
+    step k, and its series' row k, leave with step k's signals, before step k+1's; the
+    file holds the same frames and series (logged at the end, as before)."""
+    from hri_sim.live import LiveStream
+    from hri_sim.recording import RecordingOptions, SessionRecorder
+    from hri_sim.session import SessionConfig, run_session
+    live_file = tmp_path / "live.rrd"
+    stream = rr.RecordingStream("hri-sim", recording_id="live-camera-test")
+    stream.set_sinks(rr.FileSink(str(live_file)))
+    ticks = iter(range(10 ** 6))
+    live = LiveStream(rec=stream, where=["a file"], clock=lambda: float(next(ticks)),
+                      interval_s=1.0)
+    recorder = SessionRecorder(tmp_path / "session.rrd", RecordingOptions(render=False), live=live)
+    config = SessionConfig(seconds=2.0, seed=2, perception="camera")
+    result = run_session(config, recorder=recorder)
+    K = config.control_steps
+    order = [(c.entity_path.lstrip("/"), c.to_record_batch())
+             for c in rrc.RrdReader(live_file).stream()]
+
+    def chunks(path):
+        """(position in the stream, steps) of each chunk of ``path`` with a step."""
+        return [(i, b.column("step").to_pylist()) for i, (p, b) in enumerate(order)
+                if p == path and "step" in b.schema.names]
+    frames, found = chunks("cameras/perception/image"), chunks("perception/face_found")
+    connection = chunks("interaction/connection")
+    assert [steps for _, steps in frames] == [[k] for k in range(K)]
+    assert [steps for _, steps in found] == [[k] for k in range(K)]
+    for k in range(K - 1):       # step k's frame and row: before step k+1's signals
+        assert frames[k][0] < connection[k + 1][0] and found[k][0] < connection[k + 1][0]
+    end = next(i for i, (p, _) in enumerate(order) if p == "__properties/complete")
+    assert frames[-1][0] < end
+    live_contents, saved = read_recording(live_file), read_recording(tmp_path / "session.rrd")
+    assert live_contents.images == saved.images == {"perception": K}
+    for path in ("perception/face_found", "perception/facing_deg", "interaction/connection"):
+        np.testing.assert_array_equal(live_contents.scalar(path), saved.scalar(path))
+    assert live_contents.properties["perception"] == saved.properties["perception"]
+    summary = result.summary()
+    for key, value in inspect_recording(tmp_path / "session.rrd")["summary"].items():
+        if isinstance(value, float):
+            assert value == pytest.approx(summary[key], abs=1e-9, nan_ok=True), key
+
+
 def test_connect_to_nothing_listening_says_so_once_and_still_saves(tmp_path):
     url = f"rerun+http://127.0.0.1:{free_port()}/proxy"
     out = tmp_path / "out"
