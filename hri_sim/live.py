@@ -13,6 +13,10 @@ recording id) that carries every signal, pose and frame as it happens:
 
 Nothing listening at ``--connect``'s address is said in one line before any work,
 and the session then runs without that stream (it still saves its file).
+
+A study's sessions run in worker processes: the study starts the viewer or server
+once, here (start_viewers, relay_for_workers), and each worker streams its recorded
+sessions to those addresses (connect_live), each session its own recording.
 """
 
 from __future__ import annotations
@@ -110,23 +114,38 @@ class LiveStream:
         return None
 
 
-def open_live(request: ViewerRequest, application_id: str, recording_id: str,
-              warn: Callable[[str], None]) -> LiveStream | None:
-    """The live stream the request asks for (None if none, or none could be attached).
+@dataclass
+class Viewers:
+    """Where live streams go: the gRPC addresses to connect to (a viewer or server found
+    listening, or spawned here), and the server this process hosts (``--serve``)."""
+
+    urls: list[str] = field(default_factory=list)
+    where: list[str] = field(default_factory=list)     # what they are, for the person
+    server: object | None = None                       # an rr.GrpcServerSink
+    headless: bool = False
+
+    def __bool__(self) -> bool:
+        return bool(self.urls) or self.server is not None
+
+
+def reachable(url: str, warn: Callable[[str], None]) -> bool:
+    """Something listens at ``url``; else it is said once through ``warn``."""
+    host, port = check_url(url)
+    why = listening(host, port)
+    if why is not None:
+        warn(f"nothing listens at {url} ({why}); running without that viewer (the "
+             f"recording is still saved)")
+    return why is None
+
+
+def start_viewers(request: ViewerRequest, warn: Callable[[str], None]) -> Viewers:
+    """What the request asks for, started here (a viewer, a server) or found listening.
     Call before any work: an unreachable ``--connect`` address is said here, once."""
-    if not request.any:
-        return None
     import rerun as rr
-    sinks, where = [], []
-    if request.connect is not None:
-        host, port = check_url(request.connect)
-        why = listening(host, port)
-        if why is None:
-            sinks.append(rr.GrpcSink(request.connect))
-            where.append(request.connect)
-        else:
-            warn(f"nothing listens at {request.connect} ({why}); running without that "
-                 f"viewer (the recording is still saved)")
+    viewers = Viewers(headless=request.headless)
+    if request.connect is not None and reachable(request.connect, warn):
+        viewers.urls.append(request.connect)
+        viewers.where.append(request.connect)
     if request.spawn:
         from hri_sim.progress import rerun_command
         try:
@@ -135,27 +154,68 @@ def open_live(request: ViewerRequest, application_id: str, recording_id: str,
             raise UserError(f"--spawn: the viewer did not start ({_first_line(exc)}); "
                             f"use --connect URL or --serve-web instead") from None
         url = f"rerun+http://127.0.0.1:{DEFAULT_PORT}/proxy"
-        if url != request.connect:
-            sinks.append(rr.GrpcSink(url))
-        where.append(f"the viewer at {url}")
-    server = None
+        if url not in viewers.urls:
+            viewers.urls.append(url)
+        viewers.where.append(f"the viewer at {url}")
     if request.serve:
         # The spawned viewer holds Rerun's port; the server then takes the next one.
         port = DEFAULT_PORT + 1 if request.spawn else DEFAULT_PORT
         try:
-            server = rr.GrpcServerSink(bind_ip="127.0.0.1", port=port)
+            viewers.server = rr.GrpcServerSink(bind_ip="127.0.0.1", port=port)
         except Exception as exc:  # noqa: BLE001
             raise UserError(f"--serve: cannot serve on port {port} ({_first_line(exc)})") from None
-        sinks.append(server)
-    if not sinks:
+    return viewers
+
+
+def live_stream(viewers: Viewers, application_id: str, recording_id: str) -> LiveStream | None:
+    """One recording's stream to ``viewers`` (None if there are none); with a server of
+    this process, its web viewer is served too."""
+    if not viewers:
         return None
+    import rerun as rr
     rec = rr.RecordingStream(application_id, recording_id=recording_id)
-    rec.set_sinks(*sinks)
-    if server is not None:
-        rr.serve_web_viewer(web_port=WEB_PORT, open_browser=not request.headless,
-                            connect_to=server.uri)
-        where.append(f"{server.uri}, in a browser at http://localhost:{WEB_PORT}")
-    return LiveStream(rec=rec, where=where, serving=server is not None)
+    rec.set_sinks(*(rr.GrpcSink(url) for url in viewers.urls),
+                  *([viewers.server] if viewers.server is not None else []))
+    where = list(viewers.where)
+    if viewers.server is not None:
+        rr.serve_web_viewer(web_port=WEB_PORT, open_browser=not viewers.headless,
+                            connect_to=viewers.server.uri)
+        where.append(f"{viewers.server.uri}, in a browser at http://localhost:{WEB_PORT}")
+    return LiveStream(rec=rec, where=where, serving=viewers.server is not None)
+
+
+def open_live(request: ViewerRequest, application_id: str, recording_id: str,
+              warn: Callable[[str], None]) -> LiveStream | None:
+    """The live stream the request asks for (None if none, or none could be attached).
+    Call before any work: an unreachable ``--connect`` address is said here, once."""
+    if not request.any:
+        return None
+    return live_stream(start_viewers(request, warn), application_id, recording_id)
+
+
+def connect_live(urls: tuple[str, ...], application_id: str, recording_id: str,
+                 warn: Callable[[str], None]) -> LiveStream | None:
+    """A stream to viewers another process started or found (a study's worker streaming
+    to its parent's): each address is looked at again, one that stopped listening is
+    said through ``warn`` and left out."""
+    found = [url for url in urls if reachable(url, warn)]
+    return live_stream(Viewers(urls=found, where=list(found)), application_id, recording_id)
+
+
+def relay_for_workers(viewers: Viewers, application_id: str, recording_id: str,
+                      name: str) -> tuple[tuple[str, ...], LiveStream | None]:
+    """For a run whose sessions stream from worker processes (a study): the addresses the
+    workers connect to, and the stream that keeps this process's server up (``--serve``;
+    None without one). That stream carries no session: it is a recording of its own,
+    ``name``d so that a viewer tells it from the sessions."""
+    urls = tuple(viewers.urls)
+    if viewers.server is None:
+        return urls, None
+    host = live_stream(Viewers(server=viewers.server, headless=viewers.headless),
+                       application_id, recording_id)
+    host.rec.send_recording_name(name)
+    host.where[:0] = viewers.where
+    return urls + (viewers.server.uri,), host
 
 
 def _first_line(exc: Exception) -> str:

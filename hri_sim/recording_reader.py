@@ -39,6 +39,8 @@ class RecordingContents:
     application_id: str = ""
     #: Series styles (static SeriesLines) by entity: names, colours (0xRRGGBBAA), widths.
     styles: dict[str, dict] = field(default_factory=dict)
+    recording_id: str = ""
+    name: str | None = None             # the recording's name in a viewer, if it has one
 
     def steps_and_values(self, path: str) -> tuple[np.ndarray, np.ndarray]:
         """A one-value-per-row series: (steps, values) in step order."""
@@ -53,11 +55,26 @@ class RecordingContents:
         return np.array([v[0] for v in values], dtype=float)
 
 
-def read_recording(path: str | Path, require_complete: bool = True) -> RecordingContents:
+def recording_ids(path: str | Path) -> list[str]:
+    """The ids of the recordings a file holds, in the file's order (one for a session's
+    file; several for a study's ``--save`` or a live receiver's file)."""
+    import rerun.chunk as rrc
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return [s.recording_id for s in rrc.RrdReader(Path(path)).recordings()]
+    except Exception as exc:  # noqa: BLE001 - the reader's errors are not typed
+        message = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise UserError(f"{path}: not a readable recording ({message})") from None
+
+
+def read_recording(path: str | Path, require_complete: bool = True,
+                   recording_id: str | None = None) -> RecordingContents:
     """Every scalar series, the properties and image counts of a recording.
 
     require_complete: refuse a session recording without its final 'complete'
     property (a truncated or unfinished file); other recordings pass False.
+    recording_id: which of the file's recordings (needed when it holds several).
     """
     import rerun.chunk as rrc
     path = Path(path)
@@ -69,31 +86,45 @@ def read_recording(path: str | Path, require_complete: bool = True) -> Recording
     # is the one line the user gets.
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        contents = _read(path, rrc)
+        contents = _read(path, rrc, recording_id)
     if require_complete and "complete" not in contents.properties:
         raise UserError(f"{path}: truncated or unfinished recording (no 'complete' marker)")
     return contents
 
 
-def _read(path: Path, rrc) -> RecordingContents:
+def _read(path: Path, rrc, recording_id: str | None) -> RecordingContents:
     series: dict[str, Series] = defaultdict(Series)
     properties: dict[str, dict] = {}
     images: dict[str, int] = defaultdict(int)
     entities: set[str] = set()
     application_id = ""
     styles: dict[str, dict] = {}
+    name = None
     try:
         reader = rrc.RrdReader(path)
-        if not reader.recordings():
+        stores = reader.recordings()
+        if not stores:
             raise UserError(f"{path}: not a recording (no recording store in the file)")
-        if len(reader.recordings()) > 1:
-            raise UserError(f"{path}: holds {len(reader.recordings())} recordings (merged "
-                            f"files?); give one recording per file")
-        application_id = reader.recordings()[0].application_id or ""
-        for chunk in reader.stream():
+        if recording_id is not None:
+            chosen = [s for s in stores if s.recording_id == recording_id]
+            if not chosen:
+                raise UserError(f"{path}: holds no recording {recording_id} (its first: "
+                                f"{stores[0].recording_id})")
+            store = chosen[0]
+        elif len(stores) > 1:
+            raise UserError(f"{path}: holds {len(stores)} recordings (a study's --save, or "
+                            f"merged files); name one with --recording ID (the first: "
+                            f"{stores[0].recording_id})")
+        else:
+            store = stores[0]
+        application_id = store.application_id or ""
+        for chunk in reader.stream(store=store):
             entity = chunk.entity_path.lstrip("/")
             batch = chunk.to_record_batch()
             names = batch.schema.names
+            if entity == "__properties" and "RecordingInfo:name" in names:
+                name = batch.column("RecordingInfo:name").to_pylist()[-1][0]
+                continue
             if entity.startswith("__properties/"):
                 key = entity.split("/", 1)[1]
                 properties[key] = {n: batch.column(n).to_pylist()[0] for n in names
@@ -121,7 +152,8 @@ def _read(path: Path, rrc) -> RecordingContents:
         raise UserError(f"{path}: not a readable recording ({message})") from None
     return RecordingContents(path=path, properties={k: _unwrap(v) for k, v in properties.items()},
                              series=dict(series), images=dict(images), entities=entities,
-                             application_id=application_id, styles=styles)
+                             application_id=application_id, styles=styles,
+                             recording_id=store.recording_id, name=name)
 
 
 def _unwrap(values: dict) -> dict:
@@ -153,10 +185,11 @@ def _goal_weights(goal) -> dict:
     return {} if g is None else {"y_ref": tuple(g.y_ref), "q": tuple(g.q)}
 
 
-def inspect_recording(path: str | Path) -> dict:
+def inspect_recording(path: str | Path, recording_id: str | None = None) -> dict:
     """The statistics recomputed from a recording, and what the file holds: a session's
-    (``kind`` "session"), or an assistive run's (``kind`` "assist", from ``assist.rrd``)."""
-    contents = read_recording(path)
+    (``kind`` "session"), or an assistive run's (``kind`` "assist", from ``assist.rrd``).
+    recording_id: which of the file's recordings, when it holds several."""
+    contents = read_recording(path, recording_id=recording_id)
     if contents.application_id == ASSIST_APPLICATION_ID:
         from hri_sim.assist.recording import inspect_assist
         return inspect_assist(contents)

@@ -31,13 +31,16 @@ RECORD_CHOICES = ("none", "first", "all")
 def run_participant(participant: dict, kinematic: bool,
                     model_changes: tuple[tuple[str, float], ...] = (),
                     recording: str | None = None, session_options: dict | None = None,
-                    policy: str = "mpc", perception: str = "truth") -> dict:
+                    policy: str = "mpc", perception: str = "truth",
+                    live: tuple[str, ...] = (), realtime: bool = False) -> dict:
     """One participant's session; returns its row (traits and every summary statistic).
 
     recording: a path for the session's .rrd (written atomically), or None;
     session_options: SessionConfig fields from the design (StudyDesign.session_options);
     policy: who decides the robot's gaze (hri_sim.policies);
-    perception: what the policy is told of the person's gaze (hri_sim.perception).
+    perception: what the policy is told of the person's gaze (hri_sim.perception);
+    live: Rerun gRPC addresses a recorded session also streams to as it runs (its own
+    recording, named by recording_name); realtime: a recorded session at wall-clock pace.
     """
     from hri_sim.human import HumanTraits
     from hri_sim.session import SessionConfig, run_session
@@ -47,14 +50,26 @@ def run_participant(participant: dict, kinematic: bool,
                                              look_back_rate=participant["look_back_rate"]),
                            model_changes=model_changes, policy=policy, perception=perception,
                            **(session_options or {}))
-    recorder = None
+    recorder = pacer = None
     try:
         if recording is not None:
-            from hri_sim.recording import RecordingOptions, SessionRecorder, recording_id_for
+            from hri_sim.recording import (APPLICATION_ID, RecordingOptions, SessionRecorder,
+                                           recording_id_for)
             options = RecordingOptions(render=not kinematic)
-            recorder = SessionRecorder(recording, options,
-                                       recording_id=recording_id_for(config, options))
-        summary = run_session(config, recorder=recorder).summary()
+            recording_id = recording_id_for(config, options)
+            name = recording_name(participant, policy, perception)
+            stream = None
+            if live:
+                from hri_sim.live import connect_live
+                from hri_sim.progress import tell
+                stream = connect_live(live, APPLICATION_ID, recording_id, warn=lambda text: tell(
+                    "study", f"warning: {participant['id']}: {text}"))
+            recorder = SessionRecorder(recording, options, recording_id=recording_id,
+                                       live=stream, name=name)
+            if realtime:
+                from hri_sim.pacing import Pacer
+                pacer = Pacer()
+        summary = run_session(config, recorder=recorder, pacer=pacer).summary()
     except BaseException:
         if recording is not None:           # stopped even before the session began
             from hri_sim.recording import SessionRecorder
@@ -65,12 +80,22 @@ def run_participant(participant: dict, kinematic: bool,
     return {"participant": participant["id"], "condition": summary.pop("goal"), **summary}
 
 
+def recording_name(participant: dict, policy: str, perception: str) -> str:
+    """A recorded session's name in a viewer's list: who, in which condition, decided by
+    which policy and perceived how."""
+    return f"{participant['id']} {participant['condition']}, policy {policy}, perception {perception}"
+
+
+def folder_config(design: StudyDesign) -> dict:
+    """What a study's manifest.json says of it (a re-run of the same design resumes)."""
+    return {"fingerprint": design.fingerprint(), "design": design.as_record()}
+
+
 def prepare_output(out: Path, design: StudyDesign, overwrite: bool) -> Path:
     """The output folder for this study; refuses one that holds another study's (or
     another command's) results unless ``overwrite``, which replaces them as a whole."""
     from hri_sim.outputs import claim_folder
-    out = claim_folder(out, "study", {"fingerprint": design.fingerprint(),
-                                      "design": design.as_record()}, overwrite)
+    out = claim_folder(out, "study", folder_config(design), overwrite)
     (out / "participants").mkdir(exist_ok=True)
     return out
 
@@ -121,9 +146,13 @@ def recording_paths(people: list[Participant], out: Path, record: str,
 
 
 def run_study(design: StudyDesign, out: Path, workers: int | None = None, engine: str = "local",
-              progress: bool = True, record: str = "none") -> list[dict]:
+              progress: bool = True, record: str = "none", live: tuple[str, ...] = (),
+              realtime: bool = False) -> list[dict]:
     """Run every session not yet finished; returns all rows in participant order, each
-    participant's in the design's arm order (StudyDesign.arms)."""
+    participant's in the design's arm order (StudyDesign.arms).
+
+    live: Rerun gRPC addresses (a viewer, a server) every recorded session also streams
+    to from the worker that runs it; realtime: recorded sessions at wall-clock pace."""
     if engine not in ENGINES:
         raise UserError(f"engine: expected one of {', '.join(ENGINES)}, got {engine!r}")
     people = participants(design)
@@ -147,7 +176,7 @@ def run_study(design: StudyDesign, out: Path, workers: int | None = None, engine
         bar.update(1)
 
     jobs = [(asdict(p), design.kinematic, (), recordings.get((p.id, arm)),
-             design.session_options(), *arm) for p, arm in todo]
+             design.session_options(), *arm, tuple(live), realtime) for p, arm in todo]
     if jobs:
         if engine == "ray":
             _run_on_ray(jobs, finished)

@@ -20,7 +20,7 @@ import rerun.chunk as rrc
 
 from hri_sim.errors import UserError
 from hri_sim.pacing import Pacer
-from hri_sim.recording_reader import inspect_recording, read_recording
+from hri_sim.recording_reader import inspect_recording, read_recording, recording_ids
 from tests.conftest import REPO
 from tests.file_events import FolderWatch
 from tests.processes import read_until
@@ -56,11 +56,11 @@ def receiver(tmp_path):
 
     watch = FolderWatch(saved.parent)        # set before anything can be sent
 
-    def stop(last: str = "complete") -> Path:
-        """Once the file holds the run's last message (the property ``last``), stop the
-        receiver (it closes the file and exits); the file is looked at each time the
-        receiver writes to it."""
-        while not holds_the_end(saved, last):
+    def stop(last: str = "complete", recordings: int = 1) -> Path:
+        """Once the file holds ``recordings`` recordings, each with its run's last message
+        (the property ``last``), stop the receiver (it closes the file and exits); the
+        file is looked at each time the receiver writes to it."""
+        while not holds_the_end(saved, last, recordings):
             assert proc.poll() is None, proc.stderr.read().decode(errors="replace")
             assert watch.wait(RECEIVER_TIMEOUT_S), "the receiver never got the session's end"
         proc.send_signal(signal.SIGTERM)     # SIGINT is ignored where a shell backgrounds the tests
@@ -76,11 +76,14 @@ def receiver(tmp_path):
             proc.wait()
 
 
-def holds_the_end(saved: Path, last: str) -> bool:
+def holds_the_end(saved: Path, last: str, recordings: int = 1) -> bool:
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            return last in read_recording(saved, require_complete=False).properties
+            ids = recording_ids(saved)
+            return len(ids) >= recordings and all(
+                last in read_recording(saved, require_complete=False, recording_id=rid).properties
+                for rid in ids)
     except UserError:                       # still being written: a message cut short
         return False
 
@@ -207,6 +210,89 @@ def test_the_camera_perceivers_frames_and_series_stream_as_each_step_ends(tmp_pa
             assert value == pytest.approx(summary[key], abs=1e-9, nan_ok=True), key
 
 
+def test_a_studys_recorded_sessions_stream_live_each_its_own_recording(tmp_path, receiver):
+    """Two participants on two workers, both recorded: each session reaches the one
+    receiver as a recording of its own, named, with the content of its file in
+    DIR/recordings; --save gathers the same recordings into one file."""
+    url, saved, stop = receiver
+    out, gathered = tmp_path / "study", tmp_path / "all.rrd"
+    run = hri_sim("study", "--participants", "2", "--seconds", "3-3", "--workers", "2",
+                  "--quiet", "--record", "all", "--out", str(out), "--connect", url,
+                  "--save", str(gathered))
+    assert run.returncode == 0, run.stderr
+    assert f"streaming the recorded sessions live to {url}" in run.stderr
+    received = stop(recordings=2)
+    files = sorted((out / "recordings").glob("*.rrd"))
+    assert len(files) == 2 and len(recording_ids(received)) == 2
+    rows = {json.loads(p.read_text())["participant"]: json.loads(p.read_text())
+            for p in (out / "participants").glob("*.json")}
+    for f in files:
+        kept = read_recording(f)
+        participant, condition = f.stem.split("-", 1)
+        assert kept.name == f"{participant} {condition}, policy mpc, perception truth"
+        for copy in (received, gathered):
+            with warnings.catch_warnings():             # a receiver's file has no footer
+                warnings.simplefilter("ignore")
+                other = read_recording(copy, recording_id=kept.recording_id)
+            assert other.name == kept.name and other.entities == kept.entities
+            assert other.images == kept.images and other.images["scene"] > 0
+            assert set(other.series) == set(kept.series)
+            for path in kept.series:
+                steps, values = other.series[path].ordered()
+                kept_steps, kept_values = kept.series[path].ordered()
+                np.testing.assert_array_equal(steps, kept_steps)
+                np.testing.assert_array_equal(np.array(values, dtype=float),
+                                              np.array(kept_values, dtype=float))
+            assert other.properties == kept.properties
+        # The statistics recomputed from the gathered file: the participant's row.
+        summary = inspect_recording(gathered, recording_id=kept.recording_id)["summary"]
+        compared = [key for key, value in summary.items()
+                    if isinstance(value, float) and key in rows[participant]]
+        assert {"final_connection", "robot_eye_contact_realised", "realised_cost"} <= set(compared)
+        for key in compared:
+            assert summary[key] == pytest.approx(rows[participant][key], abs=1e-9), key
+    # inspect asks which of the gathered recordings, and reads the one it is given.
+    ambiguous = hri_sim("inspect", str(gathered))
+    assert ambiguous.returncode == 2 and "holds 2 recordings" in ambiguous.stderr
+    assert "--recording ID" in ambiguous.stderr and len(ambiguous.stderr.splitlines()) == 1
+    named = hri_sim("inspect", str(gathered), "--recording", kept.recording_id, "--json")
+    assert named.returncode == 0, named.stderr
+    assert json.loads(named.stdout)["summary"] == inspect_recording(f)["summary"]
+
+
+def test_a_study_with_connect_to_nothing_listening_says_so_once_and_records(tmp_path):
+    url = f"rerun+http://127.0.0.1:{free_port()}/proxy"
+    out = tmp_path / "study"
+    run = hri_sim("study", "--participants", "2", "--seconds", "1-1", "--workers", "2",
+                  "--kinematic", "--quiet", "--record", "all", "--out", str(out), "--connect", url)
+    assert run.returncode == 0, run.stderr
+    lines = [line for line in run.stderr.splitlines() if "nothing listens" in line]
+    assert len(lines) == 1 and url in lines[0], run.stderr
+    assert "Traceback" not in run.stderr
+    assert len(list((out / "recordings").glob("*.rrd"))) == 2
+
+
+@pytest.mark.parametrize("flags, message", [
+    (["--connect"], "--connect: acts on the study's recorded sessions; add --record"),
+    (["--spawn"], "--spawn: acts on the study's recorded sessions"),
+    (["--save", "all.rrd"], "--save: acts on the study's recorded sessions"),
+    (["--realtime"], "--realtime: acts on the study's recorded sessions"),
+    (["--record", "all", "--save", "all.txt"], "expected a .rrd file name"),
+    (["--record", "all", "--save", "missing/all.rrd"], "does not exist"),
+    (["--record", "all", "--spawn", "--headless"], "--headless"),
+    (["--record", "all", "--connect", "http://127.0.0.1:9876"], "expected a Rerun URL"),
+])
+def test_a_studys_viewer_flags_are_checked_before_any_work(tmp_path, flags, message):
+    flags = [str(tmp_path / f) if f.endswith((".rrd", ".txt")) else f for f in flags]
+    out = tmp_path / "study"
+    run = hri_sim("study", "--participants", "2", "--seconds", "1-1", "--kinematic",
+                  "--quiet", "--out", str(out), *flags)
+    assert run.returncode == 2
+    lines = run.stderr.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0], run.stderr
+    assert not out.exists() and run.stdout == ""
+
+
 def test_connect_to_nothing_listening_says_so_once_and_still_saves(tmp_path):
     url = f"rerun+http://127.0.0.1:{free_port()}/proxy"
     out = tmp_path / "out"
@@ -264,6 +350,10 @@ def test_session_takes_rerun_s_standard_script_flags():
         parser.parse_args(["session", *extra])
     for command in ("assist",):
         parser.parse_args([command, "--case", "a", "--connect", "--as-fast-as-possible"])
+    for flag in sorted(flags):
+        value = ["x.rrd"] if flag == "--save" else ["rerun+http://h:1/proxy"] if flag == "--url" \
+            else []
+        parser.parse_args(["study", "--record", "all", flag, *value])
 
 
 def test_a_live_session_is_paced_by_default_and_not_when_asked():

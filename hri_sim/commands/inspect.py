@@ -11,13 +11,15 @@ def add_parser(sub) -> None:
                        description=__doc__.split("``: ")[1])
     p.add_argument("file", metavar="FILE.rrd",
                    help="a session recording (session.rrd) or an assist recording (assist.rrd)")
+    p.add_argument("--recording", default=None, metavar="ID",
+                   help="which recording, in a file that holds several (a study's --save)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(run=run)
 
 
 def run(args) -> int:
     from hri_sim.recording_reader import inspect_recording
-    report = inspect_recording(args.file)
+    report = inspect_recording(args.file, recording_id=args.recording)
     if args.json:
         print(json.dumps(report))
         return 0

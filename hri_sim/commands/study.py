@@ -81,10 +81,57 @@ def add_parser(sub) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--json", action="store_true",
                    help="print summary.json's content as one JSON object instead of the lines")
+    from hri_sim.commands.viewer_options import add_viewer_options
+    add_viewer_options(
+        p, "DIR/recordings/", paced_with_viewer=False,
+        about="With --record first|all, every recorded session is also streamed live as it "
+              "runs, from whichever worker runs it, each its own recording named after its "
+              "participant, condition, policy and perception. --spawn and --serve start one "
+              "viewer or server, in this process, for the whole study. The recordings are "
+              "always saved in DIR/recordings/. --connect to an address where nothing listens "
+              "says so in one line and the study goes on without that viewer. Without "
+              "--record these flags are refused.",
+        save_help="also gather every recorded session of the study into FILE, each its own "
+                  "recording (`rerun FILE` opens them all), written whole once the study is "
+                  "done; DIR/recordings/ is kept (a re-run resumes from it)")
     p.set_defaults(run=run)
 
 
+#: The viewer flags (hri_sim.commands.viewer_options) and their values when not given.
+VIEWER_FLAGS = {"spawn": False, "connect": None, "url": None, "serve": False,
+                "headless": False, "save": None, "realtime": None}
+
+
+def check_viewer_flags(args) -> None:
+    """The viewer flags act on recorded sessions: without --record, one line (exit 2)."""
+    given = [name for name, unset in VIEWER_FLAGS.items() if getattr(args, name) != unset]
+    if given and args.record == "none":
+        flag = {"realtime": "--realtime" if args.realtime else "--as-fast-as-possible"}.get(
+            given[0], f"--{given[0]}")
+        raise UserError(f"{flag}: acts on the study's recorded sessions; add --record first "
+                        f"or --record all")
+
+
+def gather_target(save: Path, out: Path) -> Path:
+    """--save FILE: a .rrd in --out (made by the study), or in a folder that exists and
+    takes a new file; else a UserError, before any work."""
+    import os
+
+    from hri_sim.commands.viewer_options import check_save
+    path = Path(os.path.abspath(save))
+    if path.suffix != ".rrd":
+        raise UserError(f"--save {save}: expected a .rrd file name, e.g. recordings.rrd")
+    if path.parent == Path(os.path.abspath(out)):
+        if path.is_dir():
+            raise UserError(f"--save {save}: a folder; give a file name")
+        return path
+    return check_save(path)
+
+
 def run(args) -> int:
+    check_viewer_flags(args)
+    from hri_sim.commands.viewer_options import viewer_request
+    request = viewer_request(args)
     from study.design import StudyDesign
     from study.population import load_population
     from study.outputs import write_outputs
@@ -113,16 +160,59 @@ def run(args) -> int:
     if "camera" in design.perceptions:    # the models and the camera, before any output
         from hri_sim.vision.perceiver import check_camera_perception
         check_camera_perception(design.scene, design.perception_camera, 320, 240)
-    out = prepare_output(args.out or Path("logs") / f"study-{args.seed}", design, args.overwrite)
-    rows = run_study(design, out, workers=args.workers or default_workers(), engine=args.engine,
-                     progress=not args.quiet, record=args.record)
-    summary = write_outputs(design, rows, out)
-    _print_result(summary, conditions, policies, args.json)
+    out = args.out or Path("logs") / f"study-{args.seed}"
+    gathered = gather_target(args.save, out) if args.save is not None else None
+    from hri_sim.outputs import check_folder
+    from study.runner import folder_config
+    check_folder(out, "study", folder_config(design), args.overwrite,
+                 same_config_only=True)                     # before a viewer starts
     from hri_sim.progress import tell
+    urls, host = _start_viewers(request, args.seed)
+    out = prepare_output(out, design, args.overwrite)
+    rows = run_study(design, out, workers=args.workers or default_workers(), engine=args.engine,
+                     progress=not args.quiet, record=args.record, live=urls,
+                     realtime=request.realtime is True)
+    summary = write_outputs(design, rows, out)
+    if gathered is not None:
+        from study.gather import gather_recordings
+        from study.runner import recording_paths
+        from study.design import participants
+        paths = [Path(p) for p in recording_paths(participants(design), out, args.record,
+                                                  design).values()]
+        gather_recordings(paths, gathered)
+    _print_result(summary, conditions, policies, args.json)
     tell("study", f"wrote {out}/participants.csv, summary.json, gaze.png, gaze.svg, "
                   f"{'policies.png, policies.svg, ' if len(policies) > 1 else ''}report.md"
                   + (f" (recordings in {out / 'recordings'})" if args.record != "none" else ""))
+    if gathered is not None:
+        from hri_sim.progress import rerun_command
+        tell("study", f"gathered the {len(paths)} recorded sessions into {gathered} (open them "
+                      f"all with: {rerun_command()} {gathered})")
+    from hri_sim.commands.viewer_options import serve_until_interrupted
+    serve_until_interrupted("study", host, what="the recorded sessions")
     return 0
+
+
+def _start_viewers(request, seed: int):
+    """The viewer or server the flags ask for, started once here: (the addresses the
+    workers stream the recorded sessions to, the stream that keeps a server of this
+    process up or None)."""
+    if not request.any:
+        return (), None
+    import secrets
+
+    from hri_sim.live import relay_for_workers, start_viewers
+    from hri_sim.progress import tell
+    from hri_sim.recording import APPLICATION_ID
+    viewers = start_viewers(request, warn=lambda text: tell("study", f"warning: {text}"))
+    urls, host = relay_for_workers(viewers, APPLICATION_ID,
+                                   f"study-seed{seed}-server-{secrets.token_hex(4)}",
+                                   name=f"study (seed {seed}): its server; the sessions are "
+                                        f"the other recordings")
+    where = host.where if host is not None else viewers.where
+    if where:
+        tell("study", f"streaming the recorded sessions live to {', '.join(where)}")
+    return urls, host
 
 
 def _print_result(summary: dict, conditions, policies, as_json: bool) -> None:

@@ -1,7 +1,7 @@
-"""The Rerun flags of the commands that record (``session``, ``assist``): Rerun's
-standard script flags (those ``rr.script_add_args`` adds, bar ``--stdout``, which
-here carries the command's result) with the `rerun` viewer's own spellings beside
-them, and the pace of a live session."""
+"""The Rerun flags of the commands that record (``session``, ``assist``, ``study
+--record``): Rerun's standard script flags (those ``rr.script_add_args`` adds, bar
+``--stdout``, which here carries the command's result) with the `rerun` viewer's own
+spellings beside them, and the pace of a live session."""
 
 from __future__ import annotations
 
@@ -14,14 +14,18 @@ from hri_sim.errors import UserError
 from hri_sim.live import DEFAULT_URL, ViewerRequest
 
 
-def add_viewer_options(p: argparse.ArgumentParser, default_file: str) -> None:
+def add_viewer_options(p: argparse.ArgumentParser, default_file: str, about: str | None = None,
+                       save_help: str | None = None, paced_with_viewer: bool = True) -> None:
+    """The flags on ``p``. about, save_help: the group's and --save's help where they
+    differ from a one-recording command's; paced_with_viewer: whether a viewer makes
+    wall-clock pace the default."""
     g = p.add_argument_group(
-        "live viewing (Rerun)",
-        f"The recording is always saved ({default_file}, or --save FILE); these stream it "
-        f"live as well. --connect to an address where nothing listens says so in one line "
-        f"and the run goes on without that viewer, still saving its file.")
+        "live viewing (Rerun)", about or (
+            f"The recording is always saved ({default_file}, or --save FILE); these stream "
+            f"it live as well. --connect to an address where nothing listens says so in one "
+            f"line and the run goes on without that viewer, still saving its file."))
     g.add_argument("--spawn", action="store_true",
-                   help="start a Rerun viewer and stream the session to it as it runs")
+                   help="start a Rerun viewer and stream the run to it as it runs")
     g.add_argument("--connect", nargs="?", const=DEFAULT_URL, default=None, metavar="URL",
                    help=f"stream to a Rerun viewer or server already running (default URL: "
                         f"{DEFAULT_URL})")
@@ -34,14 +38,19 @@ def add_viewer_options(p: argparse.ArgumentParser, default_file: str) -> None:
                    help="show no viewer window or browser (the default without --spawn; "
                         "with --serve, the web viewer is served but not opened)")
     g.add_argument("--save", type=Path, default=None, metavar="FILE",
-                   help=f"write the recording to FILE instead of {default_file} (written "
-                        f"whole: under a temporary name until the run is done)")
+                   help=save_help or (f"write the recording to FILE instead of {default_file} "
+                                      f"(written whole: under a temporary name until the run "
+                                      f"is done)"))
     pace = g.add_mutually_exclusive_group()
     pace.add_argument("--realtime", dest="realtime", action="store_true", default=None,
                       help="run at wall-clock pace, one simulated second a second (the "
-                           "default when a viewer is attached)")
+                           "default when a viewer is attached)" if paced_with_viewer else
+                           "run each recorded session at wall-clock pace, one simulated "
+                           "second a second (in parallel on --workers)")
     pace.add_argument("--as-fast-as-possible", dest="realtime", action="store_false",
-                      help="run as fast as the machine can (the default without a viewer)")
+                      help="run as fast as the machine can (the default without a viewer)"
+                           if paced_with_viewer else "run as fast as the machine can (the "
+                           "default, with a viewer or without)")
 
 
 def viewer_request(args) -> ViewerRequest:
@@ -99,7 +108,7 @@ def pacer_for(request: ViewerRequest, live) -> object | None:
     return Pacer()
 
 
-def serve_until_interrupted(command: str, live) -> None:
+def serve_until_interrupted(command: str, live, what: str = "the recording") -> None:
     """--serve: the server lives in this process; keep it up for the viewers until Ctrl-C
     (or SIGTERM), then return (exit 0: the run itself is done and saved)."""
     if live is None or not live.serving:
@@ -107,7 +116,7 @@ def serve_until_interrupted(command: str, live) -> None:
     import threading
 
     from hri_sim.progress import tell
-    tell(command, f"serving the recording at {live.where[-1]}; Ctrl-C to stop")
+    tell(command, f"serving {what} at {live.where[-1]}; Ctrl-C to stop")
     try:
         threading.Event().wait()
     except KeyboardInterrupt:

@@ -1,0 +1,42 @@
+"""A study's recorded sessions gathered into one .rrd (``study --record ... --save FILE``).
+
+Each session stays a recording of its own in FILE (its id, name, properties and
+layout), so ``rerun FILE`` opens them all, one entry each in the viewer's list, and
+``hri-sim inspect FILE --recording ID`` reads one back. Rerun's own ``rerun rrd merge``
+writes the file: rerun-sdk 0.41 writes one recording per file from Python
+(``rerun.chunk``'s ``write_rrd`` takes one recording id), and .rrd files appended byte
+by byte do not read back (the reader's checksums fail at the seam). The merge also
+regroups each recording's rows into fewer chunks; what they hold is unchanged.
+"""
+
+from __future__ import annotations
+
+import errno
+import os
+import subprocess
+from pathlib import Path
+
+
+def gather_recordings(paths: list[Path], target: Path) -> Path:
+    """Write every recording of ``paths`` into ``target``, whole (under a temporary
+    name until the merged file ends with Rerun's footer); an OSError naming ``target``
+    if Rerun's merge fails."""
+    from hri_sim.progress import rerun_command
+    from hri_sim.recording import check_file_complete, disk_full
+    tmp = target.with_name(f".{target.name}.{os.getpid()}.partial")
+    try:
+        # RUST_LOG: the merge's progress lines are info; its errors are kept.
+        run = subprocess.run([rerun_command(), "rrd", "merge", *map(str, paths), "-o", str(tmp)],
+                             capture_output=True, text=True, errors="replace",
+                             env={**os.environ, "RUST_LOG": "error"})
+        if run.returncode != 0:
+            if disk_full(target.parent):
+                raise OSError(errno.ENOSPC, "no space left on device", str(target))
+            lines = [line for line in run.stderr.splitlines() if line.strip()]
+            raise OSError(errno.EIO, f"rerun rrd merge failed ({lines[-1] if lines else run.returncode})",
+                          str(target))
+        check_file_complete(tmp, target)
+        os.replace(tmp, target)
+    finally:
+        tmp.unlink(missing_ok=True)
+    return target
