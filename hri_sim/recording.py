@@ -13,7 +13,8 @@ Entity paths (one list, here):
 - ``cameras/perception/image``: with ``--perception camera``, the frame the
   perceiver decided from each control step, its face box, landmarks, facing angle
   and decision drawn (stamped at the step's start); ``perception/face_found`` and
-  ``perception/facing_deg`` (the head's angle off the robot's eyes), per step; the
+  ``perception/facing_deg`` (the head's angle off the robot's eyes), per step (both
+  streamed live with their step's signals, written to the file at the end); the
   recording property
   ``perception`` holds its accuracy, confusion counts, steps without a face and
   time per frame.
