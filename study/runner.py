@@ -185,10 +185,11 @@ def run_study(design: StudyDesign, out: Path, workers: int | None = None, engine
                 finished(run_participant(*job))
         else:
             from hri_sim.lifecycle import init_worker, run_task, stop_pool
-            if not design.kinematic:
+            if not design.kinematic and not live:
                 _preload_physics()
             with ProcessPoolExecutor(max_workers=workers, initializer=init_worker,
-                                     initargs=(os.getpid(),)) as pool:
+                                     initargs=(os.getpid(),),
+                                     mp_context=_worker_context(live)) as pool:
                 futures = [pool.submit(run_task, run_participant, *job) for job in jobs]
                 try:
                     for future in as_completed(futures):
@@ -200,6 +201,16 @@ def run_study(design: StudyDesign, out: Path, workers: int | None = None, engine
                     raise
     bar.close()
     return [rows[p.id, arm] for p in people for arm in arms]
+
+
+def _worker_context(live: tuple[str, ...]):
+    """Workers forked from this process (they inherit its loaded modules), except when
+    the sessions stream live: then this process may run a viewer's or a server's
+    threads (--spawn, --serve), which a forked child would inherit half-copied (their
+    locks held by threads that do not exist there), so the workers start as fresh
+    processes instead."""
+    import multiprocessing as mp
+    return mp.get_context("spawn" if live else "fork")
 
 
 def _preload_physics() -> None:
