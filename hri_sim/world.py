@@ -186,6 +186,7 @@ class World:
         self.targets = np.zeros(len(JOINTS))
         self.torque = np.zeros(len(JOINTS))
         self._feedforward = np.zeros(len(JOINTS))
+        self._site_ids: dict[str, int] = {}
         self.pd_requested = pd
         self.pd_mode = pd                    # the PD that runs
         self.pd_fallback: str | None = None  # why the compiled PD does not, if it does not
@@ -345,7 +346,7 @@ class World:
 
     def eye_position(self, eye: str) -> np.ndarray:
         """World position of an eye centre ('left' or 'right')."""
-        return self.data.site(f"{_eye(eye)}_eye_center").xpos.copy()
+        return self._site_position(f"{_eye(eye)}_eye_center")
 
     def eyes_midpoint(self) -> np.ndarray:
         return 0.5 * (self.eye_position("left") + self.eye_position("right"))
@@ -356,7 +357,15 @@ class World:
 
     def human_eye_position(self) -> np.ndarray:
         """World position of the point between the mannequin's eyes."""
-        return self.data.site("human_eyes").xpos.copy()
+        return self._site_position("human_eyes")
+
+    def _site_position(self, name: str) -> np.ndarray:
+        """A site's world position (a copy), its id looked up once (read three times a
+        control step; MuJoCo's named accessors cost more than the read)."""
+        site_id = self._site_ids.get(name)
+        if site_id is None:
+            site_id = self._site_ids[name] = self.model.site(name).id
+        return self.data.site_xpos[site_id].copy()
 
     def human_gaze_direction(self) -> np.ndarray:
         """Unit forward axis of the mannequin's view (its face direction)."""

@@ -88,6 +88,7 @@ class ExactMPC:
         self._pow_c = decay_c ** np.arange(P)
         self._pow_a = decay_a ** np.arange(P)
         self._b_robot, self._b_human, self._b_stare_c = B[0, 0], B[0, 1], B[0, 3]
+        self._stare_drop = self._b_stare_c * self._Lc   # row j: effect of staring at j (negative)
         self._stare_response_a = B[1, 3] * La          # (T, P)
 
         # Connection without staring: robot gaze and (held) human gaze.
@@ -112,7 +113,7 @@ class ExactMPC:
         conn = start.connection * self._pow_c + self._conn_robot
         if h:
             conn = conn + self._conn_human
-        stare_drop = self._b_stare_c * self._Lc      # row j: effect of staring at j (negative)
+        stare_drop = self._stare_drop
         staring = np.zeros((d.shape[0], m.horizon - 1))
         if start.duration >= start.threshold:
             staring[:, 0] = 1.0
