@@ -1,9 +1,9 @@
 """A face in an RGB frame: BlazeFace finds it, FaceMesh places 468 landmarks on it.
 
 Both networks are MediaPipe's TFLite models (``models/README.md``), run by OpenCV's
-``cv2.dnn`` (OpenCV 5 reads TFLite). The detector sees the whole frame, padded to a
-square and scaled to its 128x128 input; the landmark model sees a square crop
-around the detected face, scaled to its 192x192 input.
+``cv2.dnn`` (OpenCV 5 reads TFLite). The detector sees squares of the frame (padded
+where they are not) scaled to its 128x128 input; the landmark model sees a square
+crop around the detected face, scaled to its 192x192 input.
 """
 
 from __future__ import annotations
@@ -35,6 +35,15 @@ DETECTOR_GRIDS = ((8, 2), (16, 6))
 MIN_SCORE = 0.25
 MIN_ZOOMED_SCORE = 0.28
 ZOOM_SIDES = (2 / 3, 1 / 3)
+# The face's box is only as tight as the face is large in the detector's input: with
+# the face 18-60 of its 128 pixels the box is 1.45-1.5 eye-corner distances wide; a
+# face 2 m from the eye camera (a 19 px box) is 15-17 px of the input in the 2/3 and
+# whole-frame looks, and its box 13-70 % too wide. That loosens the landmark crop (a
+# crop of 1.8 boxes rather than 1.6 got 80 % of single frames right there, not 92 %).
+# So a face is finally looked at in a square FACE_SQUARE times its box: a third of
+# the detector's input at any distance; the frame is upsampled at most twice.
+FACE_SQUARE = 3.0
+MIN_SQUARE_SIDE = DETECTOR_SIZE // 2
 # The landmark crop: the detector's box enlarged 1.6 times (MediaPipe uses 1.5;
 # the mannequin's box is tight around the eyes and nose).
 CROP_SCALE = 1.6
@@ -123,41 +132,56 @@ class FaceFinder:
         keypoints = (raw[4:16].reshape(6, 2) + anchor) * side - (ox, oy)
         return np.array([cx - bw / 2, cy - bh / 2, cx + bw / 2, cy + bh / 2]), score, keypoints
 
-    def _zoomed(self, rgb: np.ndarray, centre: tuple[float, float], zoom: float
+    def _square(self, rgb: np.ndarray, centre: tuple[float, float], side: int
                 ) -> tuple[np.ndarray, float, np.ndarray]:
-        """The best face in a square of ``zoom`` of the frame's shorter side around centre."""
+        """The best face in a square of ``side`` pixels around centre (kept in the frame)."""
         h, w = rgb.shape[:2]
-        side = int(zoom * min(h, w))
         x0 = int(np.clip(centre[0] - side / 2, 0, w - side))
         y0 = int(np.clip(centre[1] - side / 2, 0, h - side))
         box, score, keypoints = self._detect_square(np.ascontiguousarray(rgb[y0:y0 + side, x0:x0 + side]))
         return box + (x0, y0, x0, y0), score, keypoints + (x0, y0)
 
-    def detect(self, rgb: np.ndarray, near: tuple[float, float] | None = None
+    def _at_scale(self, rgb: np.ndarray, box: np.ndarray) -> tuple[np.ndarray, float, np.ndarray]:
+        """The best face in a square FACE_SQUARE times ``box`` around it."""
+        side = FACE_SQUARE * max(box[2] - box[0], box[3] - box[1])
+        side = int(np.clip(side, MIN_SQUARE_SIDE, min(rgb.shape[:2])))
+        return self._square(rgb, ((box[0] + box[2]) / 2, (box[1] + box[3]) / 2), side)
+
+    def detect(self, rgb: np.ndarray, near: np.ndarray | None = None
                ) -> tuple[np.ndarray, float, np.ndarray] | None:
         """The face's box (x0, y0, x1, y1), score and key points, or None.
 
-        Looks in turn: around ``near`` (where the last frame's face was), if given;
-        the whole frame; then squares of ZOOM_SIDES of the frame's shorter side around
-        the whole frame's best-scoring place and then the frame's centre, where the
-        face is two and four times as large in the detector's input (a face 2 m away
-        is about 25 pixels wide in a 320x240 eye-camera frame).
+        Looks in turn: at the scale of ``near`` (the last frame's face box) around
+        it, if given; else the whole frame, then squares of ZOOM_SIDES of the frame's
+        shorter side around the whole frame's best-scoring place and then the frame's
+        centre, where the face is two and four times as large in the detector's input
+        (a face 2 m away is about 25 pixels wide in a 320x240 eye-camera frame). A
+        face found by the search is looked at once more at its own scale.
         """
         h, w = rgb.shape[:2]
         if near is not None:
-            found = self._zoomed(rgb, near, ZOOM_SIDES[0])
+            found = self._at_scale(rgb, near)
             if found[1] >= MIN_ZOOMED_SCORE:
                 return found
         coarse = self._detect_square(rgb)
         # Closer looks at the best-scoring place, even when its score is low, and then
         # at the frame's centre (where a camera aimed at the person has them).
         best = ((coarse[0][0] + coarse[0][2]) / 2, (coarse[0][1] + coarse[0][3]) / 2)
+        found = None
         for centre in (best, (w / 2, h / 2)):
             for zoom in ZOOM_SIDES:
-                found = self._zoomed(rgb, centre, zoom)
-                if found[1] >= MIN_ZOOMED_SCORE:
-                    return found
-        return coarse if coarse[1] >= MIN_SCORE else None
+                look = self._square(rgb, centre, int(zoom * min(h, w)))
+                if look[1] >= MIN_ZOOMED_SCORE:
+                    found = look
+                    break
+            if found is not None:
+                break
+        if found is None:
+            if coarse[1] < MIN_SCORE:
+                return None
+            found = coarse
+        again = self._at_scale(rgb, found[0])
+        return again if again[1] >= MIN_ZOOMED_SCORE else found
 
     def landmarks(self, rgb: np.ndarray, box: np.ndarray) -> np.ndarray:
         """(468, 3) FaceMesh landmarks in frame pixels for the face in ``box``."""
@@ -174,9 +198,9 @@ class FaceFinder:
         return points
 
     def find(self, rgb: np.ndarray, landmarks_always: bool = False,
-             near: tuple[float, float] | None = None) -> Face | None:
+             near: np.ndarray | None = None) -> Face | None:
         """The face in an RGB frame (height, width, 3), or None when there is none;
-        ``near``: where to look first (the last frame's face centre)."""
+        ``near``: the last frame's face box, where (and at what scale) to look first."""
         found = self.detect(rgb, near)
         if found is None:
             if landmarks_always:

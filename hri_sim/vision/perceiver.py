@@ -59,8 +59,7 @@ class CameraPerceiver:
         """Decide from one RGB frame."""
         t0 = time.perf_counter()
         last = self.last.face if self.last is not None else None
-        near = None if last is None else ((last.box[0] + last.box[2]) / 2, (last.box[1] + last.box[3]) / 2)
-        face = self.finder.find(frame, near=near)
+        face = self.finder.find(frame, near=None if last is None else last.box)
         pose = None if face is None else estimate(face, self.reference, self._matrix,
                                                   self.calibration.robot_eyes)
         if pose is None:
