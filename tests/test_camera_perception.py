@@ -47,12 +47,46 @@ def test_single_frames_are_perceived_at_95_percent_in_every_appearance(finder, c
     assert single_frame_accuracy(finder, camera, preset=preset, seed=1) >= 0.95
 
 
-# 95 % is the aim everywhere; the eye camera at 2.0 m reaches 92-94 % (the face is
-# about 27 pixels wide there, and the head pose from its landmarks is noisier).
-@pytest.mark.parametrize("camera, distance_m, target", [
-    ("left_eye", 0.8, 0.95), ("shoulder", 0.8, 0.95), ("shoulder", 2.0, 0.95), ("left_eye", 2.0, 0.90)])
-def test_single_frames_are_perceived_from_near_and_far(finder, camera, distance_m, target):
-    assert single_frame_accuracy(finder, camera, distance_m=distance_m, seed=2) >= target
+@pytest.mark.parametrize("camera", CAMERAS)
+@pytest.mark.parametrize("distance_m", [0.8, 2.0])
+def test_single_frames_are_perceived_from_near_and_far(finder, camera, distance_m):
+    assert single_frame_accuracy(finder, camera, distance_m=distance_m, seed=2) >= 0.95
+
+
+def _face_widths(finder, camera: str, distance_m: float, poses: int = 10) -> list[float]:
+    from hri_sim.vision.poses import place_person
+    world = World()
+    place_person(world, distance_m)
+    frames = WorldCamera(world, camera, 320, 240)
+    perceiver = CameraPerceiver(frames, frames.calibration, finder=finder)
+    rng = np.random.default_rng(3)
+    widths = []
+    for _ in range(poses):
+        pose(world, rng, looking=True)
+        face = perceiver.see(frames()).face
+        widths.append(face.box[2] - face.box[0])
+    frames.close()
+    return widths
+
+
+def test_a_far_face_is_boxed_as_tightly_as_a_near_one(finder):
+    # The box scales with the face (inversely with distance) when the detector looks at
+    # the face at its own scale; seen small in the detector's input, it came out 15-25 %
+    # too wide at 2.0 m, and so did the landmark crop.
+    near, far = (np.median(_face_widths(finder, "left_eye", d)) * d for d in (1.2, 2.0))
+    assert 0.92 < far / near < 1.08, (near, far)
+
+
+def test_the_head_pose_correction_undoes_the_calibrated_model():
+    from hri_sim.vision.head_pose import ReferenceFace, corrected, deviation, fitted_deviation, ray_frame
+    reference = ReferenceFace.load()
+    assert reference.turn_nod > 0 and np.all(reference.gain > 0)
+    position = np.array([0.05, -0.1, 1.5])
+    for true in ([0.0, 0.0], [0.3, -0.1], [-0.5, 0.4], [0.1, 0.6]):
+        raw = fitted_deviation(np.array(true), reference)
+        facing = ray_frame(position) @ np.array([*raw, -np.sqrt(1 - raw @ raw)])
+        np.testing.assert_allclose(deviation(corrected(facing, position, reference), position), true,
+                                   atol=1e-9)
 
 
 def test_the_perceiver_decides_from_frames_alone_and_keeps_its_answer_without_a_face(finder):

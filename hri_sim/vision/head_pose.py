@@ -41,10 +41,14 @@ class ReferenceFace:
     facing: np.ndarray      # (3,) unit: where the reference face pointed
     # The fit's facing direction, seen along the ray to the face, is off the truth by
     # a gain and an offset per axis (x: turning, y: nodding; the fit under-reads
-    # nodding by about a third on the mannequin): calibrated on rendered frames by
-    # make_reference_face, undone here.
+    # nodding by about a third on the mannequin), and a turned head also reads as
+    # nodded, by ``turn_nod`` times the turn squared (an even effect: either way).
+    # Without that term the line fitted to nodding took the turned heads' false nod
+    # for an offset and read every face looking at the camera as nodded by 5-6 deg.
+    # Calibrated on rendered frames by make_reference_face, undone here.
     gain: np.ndarray = field(default_factory=lambda: np.ones(2))
     offset: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    turn_nod: float = 0.0
 
     @classmethod
     def load(cls, path: Path = REFERENCE_FILE) -> "ReferenceFace":
@@ -53,13 +57,17 @@ class ReferenceFace:
                 points, facing = np.asarray(f["points"], float), np.asarray(f["facing"], float)
                 gain = np.asarray(f["gain"], float) if "gain" in f else np.ones(2)
                 offset = np.asarray(f["offset"], float) if "offset" in f else np.zeros(2)
+                turn_nod = np.asarray(f["turn_nod"], float) if "turn_nod" in f else np.zeros(())
         except (OSError, KeyError, ValueError) as exc:
             raise UserError(f"reference face {path}: cannot be read ({exc})") from None
         if points.shape != (468, 3) or facing.shape != (3,) or not np.all(np.isfinite(points)):
             raise UserError(f"reference face {path}: expected 468 finite 3D points and a direction")
         if gain.shape != (2,) or offset.shape != (2,) or not np.all(gain > 0):
             raise UserError(f"reference face {path}: expected two positive gains and two offsets")
-        return cls(points=points, facing=facing / np.linalg.norm(facing), gain=gain, offset=offset)
+        if turn_nod.shape != () or not np.isfinite(turn_nod):
+            raise UserError(f"reference face {path}: expected one finite turn_nod")
+        return cls(points=points, facing=facing / np.linalg.norm(facing), gain=gain, offset=offset,
+                   turn_nod=float(turn_nod))
 
 
 def estimate(face: Face, reference: ReferenceFace, camera_matrix: np.ndarray,
@@ -93,10 +101,19 @@ def deviation(facing: np.ndarray, position: np.ndarray) -> np.ndarray:
     return (ray_frame(position).T @ facing)[:2]
 
 
+def fitted_deviation(true: np.ndarray, reference: ReferenceFace) -> np.ndarray:
+    """(2,) the deviation the fit reads for a true one (x, y): the calibrated model."""
+    nod = reference.turn_nod * true[0] ** 2
+    return reference.gain * true + reference.offset + np.array([0.0, nod])
+
+
 def corrected(facing: np.ndarray, position: np.ndarray, reference: ReferenceFace) -> np.ndarray:
-    """The fitted facing direction with the reference's gain and offset undone."""
+    """The fitted facing direction with the reference's model (fitted_deviation) undone."""
     axes = ray_frame(position)
-    xy = (deviation(facing, position) - reference.offset) / reference.gain
+    raw = deviation(facing, position)
+    x = (raw[0] - reference.offset[0]) / reference.gain[0]
+    y = (raw[1] - reference.offset[1] - reference.turn_nod * x ** 2) / reference.gain[1]
+    xy = np.array([x, y])
     n = float(xy @ xy)
     if n >= 1.0:
         xy, n = xy / np.sqrt(n) * 0.999, 0.998

@@ -8,8 +8,9 @@ eye; the landmarks found there are lifted to 3D with the face's true depth and
 centred on their eye midpoint; the facing direction is from the mannequin's eyes to
 the robot's. (2) Over CALIBRATION_POSES session-like poses per camera (seed
 CALIBRATION_SEED, not one the tests use), the fitted facing direction's deviation
-from the ray to the face is regressed on the true one, per axis: the gain and
-offset that ``head_pose.corrected`` undoes.
+from the ray to the face is regressed on the true one (``head_pose.fitted_deviation``:
+per axis a gain and an offset, and the nod a turn reads as): the model that
+``head_pose.corrected`` undoes.
 """
 
 from __future__ import annotations
@@ -52,7 +53,8 @@ def reference_points(world) -> tuple[np.ndarray, np.ndarray]:
     return points - centre, facing / np.linalg.norm(facing)
 
 
-def calibration(world, reference) -> tuple[np.ndarray, np.ndarray]:
+def calibration(world, reference) -> tuple[np.ndarray, np.ndarray, float, np.ndarray, np.ndarray]:
+    """The gain, offset and turn_nod of the fit, and the fitted and true deviations."""
     from hri_sim.vision.camera import PERCEPTION_CAMERAS, WorldCamera
     from hri_sim.vision.face import FaceFinder
     from hri_sim.vision.head_pose import deviation, estimate
@@ -73,20 +75,26 @@ def calibration(world, reference) -> tuple[np.ndarray, np.ndarray]:
             fitted.append(deviation(head.facing, head.position))
             true.append(deviation(facing, eyes))
     fitted, true = np.array(fitted), np.array(true)
-    fits = [np.polyfit(true[:, j], fitted[:, j], 1) for j in range(2)]
-    return np.array([f[0] for f in fits]), np.array([f[1] for f in fits])
+    turn = np.polyfit(true[:, 0], fitted[:, 0], 1)
+    # Nodding on the true nod, a constant and the true turn squared.
+    terms = np.column_stack([true[:, 1], np.ones(len(true)), true[:, 0] ** 2])
+    nod = np.linalg.lstsq(terms, fitted[:, 1], rcond=None)[0]
+    return np.array([turn[0], nod[0]]), np.array([turn[1], nod[1]]), float(nod[2]), fitted, true
 
 
 def main() -> None:
-    from hri_sim.vision.head_pose import ReferenceFace
+    from hri_sim.vision.head_pose import ReferenceFace, fitted_deviation
     from hri_sim.world import World
     world = World()
     points, facing = reference_points(world)
-    gain, offset = calibration(world, ReferenceFace(points=points, facing=facing))
+    gain, offset, turn_nod, fitted, true = calibration(world, ReferenceFace(points=points, facing=facing))
+    model = ReferenceFace(points=points, facing=facing, gain=gain, offset=offset, turn_nod=turn_nod)
+    residual = fitted - np.array([fitted_deviation(t, model) for t in true])
     np.savez(REFERENCE_FILE, points=points.astype(np.float32), facing=facing.astype(np.float32),
-             gain=gain, offset=offset)
+             gain=gain, offset=offset, turn_nod=turn_nod)
     print(f"wrote {REFERENCE_FILE}: eye corners {np.linalg.norm(points[33] - points[263]):.3f} m "
-          f"apart; facing gain {gain.round(3)}, offset {offset.round(4)}")
+          f"apart; facing gain {gain.round(3)}, offset {offset.round(4)}, turn_nod {turn_nod:.3f}; "
+          f"residual SD {residual.std(axis=0).round(3)} rad over {len(true)} frames")
 
 
 if __name__ == "__main__":
