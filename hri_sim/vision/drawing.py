@@ -30,7 +30,5 @@ def draw(sighting) -> np.ndarray:
 
 
 def jpeg(rgb: np.ndarray, quality: int = 80) -> bytes:
-    ok, buffer = cv2.imencode(".jpg", rgb[:, :, ::-1], [cv2.IMWRITE_JPEG_QUALITY, quality])
-    if not ok:
-        raise RuntimeError("JPEG encoding failed for the perception frame")
-    return buffer.tobytes()
+    from hri_sim.rendering import encode_jpeg
+    return encode_jpeg(rgb, quality, "the perception frame")
