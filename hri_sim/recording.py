@@ -218,10 +218,23 @@ def save_to(rec, path: Path) -> int | None:
         os.fsdecode(os.fsencode(path)).encode("utf-8")
     except UnicodeEncodeError:
         fd = os.open(path.parent, os.O_RDONLY | os.O_DIRECTORY)
-        rec.save(f"/proc/self/fd/{fd}/{path.name}")
+        _save(rec, f"/proc/self/fd/{fd}/{path.name}", path)
         return fd
-    rec.save(str(path))
+    _save(rec, str(path), path)
     return None
+
+
+def _save(rec, target: str, path: Path) -> None:
+    """rec.save(target); Rerun reports a file it cannot create (a full disk, a folder
+    that went away) as a RuntimeError ending in "(os error N)": an OSError here."""
+    import re
+    try:
+        rec.save(target)
+    except RuntimeError as exc:
+        code = re.search(r"\(os error (\d+)\)", str(exc))
+        if code is None:
+            raise
+        raise OSError(int(code[1]), os.strerror(int(code[1])), str(path)) from None
 
 
 def recording_id_for(config, options: RecordingOptions) -> str:
