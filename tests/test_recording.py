@@ -169,3 +169,18 @@ def test_frames_rendered_by_workers_equal_frames_rendered_in_process(tmp_path):
 
     in_process, pooled = left_eye_frames(0), left_eye_frames(2)
     assert len(in_process) == 10 and in_process == pooled
+
+
+def test_a_recording_file_that_cannot_be_created_is_an_os_error_naming_it(tmp_path):
+    # Rerun reports a file it cannot create (a full disk, a folder that went away) as a
+    # RuntimeError "... (os error N)"; the CLI's one-line handling needs an OSError.
+    import errno
+
+    import rerun as rr
+
+    from hri_sim.recording import save_to
+    path = tmp_path / "gone" / "session.rrd"
+    rec = rr.RecordingStream("hri_sim_test", recording_id="cannot-create")
+    with pytest.raises(OSError) as caught:
+        save_to(rec, path)
+    assert caught.value.errno == errno.ENOENT and caught.value.filename == str(path)
