@@ -115,6 +115,43 @@ def test_the_perceiver_decides_from_frames_alone_and_keeps_its_answer_without_a_
     assert len(perceiver.frame_ms) == len(frames)
 
 
+def test_a_face_cut_off_by_the_frame_edge_is_not_seen_and_keeps_the_last_answer(finder):
+    from hri_sim import world as world_module
+    from hri_sim.vision.plausibility import cut_off
+    world = World()
+    camera = WorldCamera(world, "left_eye", 320, 240)
+    perceiver = CameraPerceiver(camera, camera.calibration, finder=finder)
+    pose(world, np.random.default_rng(5), looking=True)
+    assert perceiver.see(camera()).looking == 1
+    # The robot turns its head 0.44 rad further: the face slides to the frame's right
+    # edge and its box runs about 10 px off (at 0.46 rad no face is found).
+    world.data.qpos[world.qpos_idx[world_module.NECK[0]]] += 0.44
+    mujoco.mj_kinematics(world.model, world.data)
+    mujoco.mj_camlight(world.model, world.data)
+    sighting = perceiver.see(camera())
+    camera.close()
+    assert sighting.face is not None and cut_off(sighting.face, sighting.frame.shape)
+    assert sighting.pose is None and sighting.doubt == "cut off"
+    assert sighting.looking == 1 and perceiver.no_face_steps == 1
+
+
+def test_a_turned_head_whose_mesh_came_out_frontal_is_read_as_away(finder):
+    from hri_sim.vision.head_pose import LOOKING_THRESHOLD_DEG
+    world = World()
+    appearance.apply(world.model, appearance.preset("dark"))
+    camera = WorldCamera(world, "shoulder", 320, 240)
+    perceiver = CameraPerceiver(camera, camera.calibration, finder=finder, initial=1)
+    # The dark preset's first pose of seed 1: turned 44 deg away; FaceMesh returned a
+    # frontal face over it and the pose fitted to that read 12 deg (looking), while the
+    # detector's nose sat a full eye distance to the side of its eyes.
+    pose(world, np.random.default_rng(1), looking=False)
+    sighting = perceiver.see(camera())
+    camera.close()
+    assert sighting.pose is not None and sighting.looking == 0
+    if sighting.pose.angle_deg <= LOOKING_THRESHOLD_DEG:
+        assert sighting.doubt == "turned"
+
+
 def test_a_closed_lid_blinds_the_eye_camera(finder):
     world = World()
     camera = WorldCamera(world, "left_eye", 320, 240)

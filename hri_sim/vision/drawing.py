@@ -20,11 +20,15 @@ def draw(sighting) -> np.ndarray:
             cv2.circle(image, (int(x), int(y)), 0, (255, 255, 0), -1)
         x0, y0, x1, y1 = face.box.astype(int)
         cv2.rectangle(image, (int(x0), int(y0)), (int(x1), int(y1)), colour, 1)
-    if sighting.pose is not None:
+    kept = f"keeps {'looking' if sighting.looking else 'away'}"
+    if sighting.doubt == "turned":
+        text = "away: turned (mesh frontal)"
+    elif sighting.pose is not None:
         text = f"{'looking' if sighting.looking else 'away'} {sighting.pose.angle_deg:.0f} deg"
+    elif sighting.doubt == "cut off":
+        colour, text = NO_FACE, f"face cut off: {kept}"
     else:
-        colour = NO_FACE
-        text = f"no face: keeps {'looking' if sighting.looking else 'away'}"
+        colour, text = NO_FACE, f"no face: {kept}"
     cv2.putText(image, text, (4, 14), cv2.FONT_HERSHEY_SIMPLEX, 0.45, colour, 1, cv2.LINE_AA)
     return image
 

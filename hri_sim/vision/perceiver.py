@@ -4,7 +4,10 @@ Every control step it asks its frame source for a frame (the world as it is at t
 start of the step, so the person as they were during the previous step), finds the
 face and its landmarks, fits the head's pose, and reports 1 when the face points
 at the robot's eyes. It is given nothing but frames and its camera's calibration;
-when it sees no face it keeps its last answer and counts the step.
+when it sees no face, or only one cut off by the frame's edge, it keeps its last
+answer and counts the step. A face whose landmark mesh has collapsed to a frontal
+one while the detector sees it turned away is read as away
+(hri_sim.vision.plausibility).
 """
 
 from __future__ import annotations
@@ -18,6 +21,7 @@ import numpy as np
 from hri_sim.vision.camera import CameraCalibration
 from hri_sim.vision.face import Face, FaceFinder
 from hri_sim.vision.head_pose import LOOKING_THRESHOLD_DEG, HeadPose, ReferenceFace, estimate
+from hri_sim.vision.plausibility import collapsed_turn, cut_off
 
 
 @dataclass(frozen=True)
@@ -29,6 +33,7 @@ class Sighting:
     pose: HeadPose | None
     looking: int                    # the answer given (the last one when no face)
     ms: float                       # face finding and pose, this frame
+    doubt: str = ""                 # why the face or its pose was not believed, if so
 
 
 class CameraPerceiver:
@@ -60,17 +65,24 @@ class CameraPerceiver:
         t0 = time.perf_counter()
         last = self.last.face if self.last is not None else None
         face = self.finder.find(frame, near=None if last is None else last.box)
-        pose = None if face is None else estimate(face, self.reference, self._matrix,
-                                                  self.calibration.robot_eyes)
+        pose, doubt = None, ""
+        if face is not None and cut_off(face, frame.shape):
+            doubt = "cut off"               # not seen; its box still guides the next look
+        elif face is not None:
+            pose = estimate(face, self.reference, self._matrix, self.calibration.robot_eyes)
         if pose is None:
             self.no_face_steps += 1
+        elif collapsed_turn(face):
+            doubt = "turned"
+            self._answer = 0
         else:
             self._answer = int(pose.angle_deg <= self.threshold_deg)
         ms = (time.perf_counter() - t0) * 1e3
         self.frame_ms.append(ms)
         self.face_found.append(int(pose is not None))
         self.facing_deg.append(float("nan") if pose is None else pose.angle_deg)
-        self.last = Sighting(frame=frame, face=face, pose=pose, looking=self._answer, ms=ms)
+        self.last = Sighting(frame=frame, face=face, pose=pose, looking=self._answer, ms=ms,
+                             doubt=doubt)
         return self.last
 
     def observe(self, true_gaze: int, step: int) -> int:
