@@ -5,11 +5,12 @@ A face whose box runs off the frame's edge (the eye camera, while the robot look
 away) is cut: the landmark crop is padded with black there and the pose fitted to
 it was misread for several steps running; it counts as not seen.
 
-FaceMesh, given a head turned 35-45 deg from the camera (mostly a dark or olive
-face, of low contrast, seen by the shoulder camera), can return the landmarks of a
-frontal face spread over the turned head, and the pose fitted to them reads an
-away head as looking. The detector's six key points are placed independently of
-the mesh and still see the turn: its nose sits far to one side of its eyes.
+FaceMesh, given a head turned about 40-45 deg from the camera (sideways, or sideways
+and nodding; mostly a dark or olive face, of low contrast, seen by the shoulder
+camera), can return the landmarks of a frontal face spread over the turned head, and
+the pose fitted to them reads an away head as looking. The detector's six key points
+are placed independently of the mesh and still see the turn: its nose sits far to
+one side of its eyes.
 """
 
 from __future__ import annotations
