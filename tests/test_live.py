@@ -135,18 +135,24 @@ def test_an_assist_run_streams_to_a_live_receiver(tmp_path, receiver):
         np.testing.assert_array_equal(received[entity][1], kept[entity][1])
 
 
+def _always_due(live_file, recording_id: str):
+    """A live stream into live_file whose clock always says the next send is due (each
+    reading a second later than the last): what leaves when shows in the file's chunks."""
+    from hri_sim.live import LiveStream
+    stream = rr.RecordingStream("hri-sim", recording_id=recording_id)
+    stream.set_sinks(rr.FileSink(str(live_file)))
+    ticks = iter(range(10 ** 6))
+    return LiveStream(rec=stream, where=["a file"], clock=lambda: float(next(ticks)),
+                      interval_s=1.0)
+
+
 def test_the_live_stream_gets_each_steps_rows_as_the_step_ends(tmp_path):
     """A clock that always says the send is due: every control step's signals leave
     in their own chunk, in step order, before the next step's frames."""
-    from hri_sim.live import LiveStream
     from hri_sim.recording import RecordingOptions, SessionRecorder
     from hri_sim.session import SessionConfig, run_session
     live_file = tmp_path / "live.rrd"
-    stream = rr.RecordingStream("hri-sim", recording_id="live-test")
-    stream.set_sinks(rr.FileSink(str(live_file)))
-    ticks = iter(range(10 ** 6))
-    live = LiveStream(rec=stream, where=["a file"], clock=lambda: float(next(ticks)),
-                      interval_s=1.0)
+    live = _always_due(live_file, "live-test")
     recorder = SessionRecorder(tmp_path / "session.rrd",
                                RecordingOptions(render=True, width=64, height=48,
                                                 render_workers=0), live=live)
@@ -171,15 +177,10 @@ def test_the_camera_perceivers_frames_and_series_stream_as_each_step_ends(tmp_pa
     """A clock that always says the send is due: the frame the perceiver decided from at
     step k, and its series' row k, leave with step k's signals, before step k+1's; the
     file holds the same frames and series (logged at the end, as before)."""
-    from hri_sim.live import LiveStream
     from hri_sim.recording import RecordingOptions, SessionRecorder
     from hri_sim.session import SessionConfig, run_session
     live_file = tmp_path / "live.rrd"
-    stream = rr.RecordingStream("hri-sim", recording_id="live-camera-test")
-    stream.set_sinks(rr.FileSink(str(live_file)))
-    ticks = iter(range(10 ** 6))
-    live = LiveStream(rec=stream, where=["a file"], clock=lambda: float(next(ticks)),
-                      interval_s=1.0)
+    live = _always_due(live_file, "live-camera-test")
     recorder = SessionRecorder(tmp_path / "session.rrd", RecordingOptions(render=False), live=live)
     config = SessionConfig(seconds=2.0, seed=2, perception="camera")
     result = run_session(config, recorder=recorder)
