@@ -26,8 +26,9 @@ MESH_RIGHT_EYE, MESH_LEFT_EYE, MESH_NOSE = (33, 133), (263, 362), 1
 DETECTED_RIGHT_EYE, DETECTED_LEFT_EYE, DETECTED_NOSE = 0, 1, 2
 # Turns measured on 1,500 frames of bench perception's still poses (15 cases: both
 # cameras, every appearance preset, 0.8-2.0 m, pose seeds 0-5): a face looking at
-# the robot's eyes shows a detected turn of at most 0.33 and a mesh off the detection by at most 0.21; the collapsed meshes of
-# turned-away heads, detected turns of 0.59-1.09 and a mesh off by 0.51-0.87.
+# the robot's eyes shows a detected turn of at most 0.33 and a mesh off the detection
+# by at most 0.21; the collapsed meshes of turned-away heads, detected turns of
+# 0.59-1.09 and a mesh off by 0.51-0.87. The limits sit about midway in those gaps.
 LOOKING_TURN_MAX = 0.45
 DISAGREEMENT_MAX = 0.40
 # On smaller faces the detector's key points are too coarse to overrule the mesh: the
