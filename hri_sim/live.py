@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 from typing import Callable
 from urllib.parse import urlsplit
 
-from hri_sim.errors import UserError
+from hri_sim.errors import UserError, first_line
 
 #: Rerun's default viewer address (rr.GrpcSink() without a URL, `rerun --connect`).
 DEFAULT_URL = "rerun+http://127.0.0.1:9876/proxy"
@@ -107,7 +107,7 @@ class LiveStream:
         try:
             self.rec.flush(timeout_sec=CLOSE_TIMEOUT_S)
         except RuntimeError as exc:
-            return str(exc).strip().splitlines()[0] if str(exc).strip() else "flush failed"
+            return first_line(exc, "flush failed")
         finally:
             if not self.serving:
                 self.rec.disconnect()
@@ -151,7 +151,7 @@ def start_viewers(request: ViewerRequest, warn: Callable[[str], None]) -> Viewer
         try:
             rr.spawn(port=DEFAULT_PORT, connect=False, executable_path=rerun_command())
         except Exception as exc:  # noqa: BLE001 - the bindings' errors are not typed
-            raise UserError(f"--spawn: the viewer did not start ({_first_line(exc)}); "
+            raise UserError(f"--spawn: the viewer did not start ({first_line(exc)}); "
                             f"use --connect URL or --serve-web instead") from None
         url = f"rerun+http://127.0.0.1:{DEFAULT_PORT}/proxy"
         if url not in viewers.urls:
@@ -163,7 +163,7 @@ def start_viewers(request: ViewerRequest, warn: Callable[[str], None]) -> Viewer
         try:
             viewers.server = rr.GrpcServerSink(bind_ip="127.0.0.1", port=port)
         except Exception as exc:  # noqa: BLE001
-            raise UserError(f"--serve: cannot serve on port {port} ({_first_line(exc)})") from None
+            raise UserError(f"--serve: cannot serve on port {port} ({first_line(exc)})") from None
     return viewers
 
 
@@ -218,6 +218,3 @@ def relay_for_workers(viewers: Viewers, application_id: str, recording_id: str,
     return urls + (viewers.server.uri,), host
 
 
-def _first_line(exc: Exception) -> str:
-    text = str(exc).strip()
-    return text.splitlines()[0] if text else type(exc).__name__

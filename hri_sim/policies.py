@@ -13,6 +13,7 @@ from controllers.eye_contact import make_mpc
 from controllers.policies import (Always, Aversion, AwareMPC, GazePolicy, Never, PolicyContext,
                                   PolicyError, RandomGaze, Reciprocate)
 from hri_sim.planning import Planner
+from hri_sim.errors import first_line
 
 DEFAULT_POLICY = "mpc"
 
@@ -62,7 +63,7 @@ def resolve_factory(spec: str) -> Callable[[PolicyContext], GazePolicy]:
         module = importlib.import_module(module_name)
     except Exception as exc:  # noqa: BLE001 - an import runs user code
         raise PolicyError(f"policy {spec}: cannot import {module_name} "
-                          f"({type(exc).__name__}: {_first_line(exc)})") from None
+                          f"({type(exc).__name__}: {first_line(exc, 'no message')})") from None
     factory = getattr(module, attr, None)
     if factory is None or not callable(factory):
         raise PolicyError(f"policy {spec}: {module_name} has no callable {attr}")
@@ -78,7 +79,7 @@ def make_policy(spec: str, context: PolicyContext) -> GazePolicy:
         raise
     except Exception as exc:  # noqa: BLE001 - construction runs user code
         raise PolicyError(f"policy {spec}: construction failed "
-                          f"({type(exc).__name__}: {_first_line(exc)})") from None
+                          f"({type(exc).__name__}: {first_line(exc, 'no message')})") from None
     if not callable(getattr(policy, "decide", None)):
         raise PolicyError(f"policy {spec}: the factory returned {type(policy).__name__}, "
                           f"which has no decide(belief, steps)")
@@ -96,11 +97,6 @@ def check_policy_list(text: str) -> tuple[str, ...]:
     for item in items:
         resolve_factory(item)
     return items
-
-
-def _first_line(exc: BaseException) -> str:
-    text = str(exc).strip()
-    return text.splitlines()[0] if text else "no message"
 
 
 def check_buildable(spec: str, model) -> None:

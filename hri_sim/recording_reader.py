@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hri_sim.errors import UserError
+from hri_sim.errors import UserError, first_line
 from hri_sim.statistics import SessionSignals, perception_accuracy, session_fields, summarize
 
 SCALARS = "Scalars:scalars"
@@ -64,8 +64,7 @@ def recording_ids(path: str | Path) -> list[str]:
             warnings.simplefilter("ignore")
             return [s.recording_id for s in rrc.RrdReader(Path(path)).recordings()]
     except Exception as exc:  # noqa: BLE001 - the reader's errors are not typed
-        message = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise UserError(f"{path}: not a readable recording ({message})") from None
+        raise UserError(f"{path}: not a readable recording ({first_line(exc)})") from None
 
 
 def read_recording(path: str | Path, require_complete: bool = True,
@@ -148,8 +147,7 @@ def _read(path: Path, rrc, recording_id: str | None) -> RecordingContents:
     except UserError:
         raise
     except Exception as exc:  # noqa: BLE001 - the reader's errors are not typed
-        message = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise UserError(f"{path}: not a readable recording ({message})") from None
+        raise UserError(f"{path}: not a readable recording ({first_line(exc)})") from None
     return RecordingContents(path=path, properties={k: _unwrap(v) for k, v in properties.items()},
                              series=dict(series), images=dict(images), entities=entities,
                              application_id=application_id, styles=styles,

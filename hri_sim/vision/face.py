@@ -80,13 +80,14 @@ def load_network(path: Path) -> "cv2.dnn.Net":
         net = cv2.dnn.readNetFromTFLite(str(path))
     except cv2.error as exc:
         raise UserError(f"vision model {path}: cannot be read by OpenCV {cv2.__version__} "
-                        f"(corrupt, or not a TFLite model): {_first_line(exc)}") from None
+                        f"(corrupt, or not a TFLite model): {_last_line(exc)}") from None
     if net.empty():
         raise UserError(f"vision model {path}: OpenCV read no network from it")
     return net
 
 
-def _first_line(exc: Exception) -> str:
+def _last_line(exc: Exception) -> str:
+    """OpenCV's messages end with the line that says what went wrong."""
     lines = [line for line in str(exc).splitlines() if line.strip()]
     return lines[-1].strip() if lines else type(exc).__name__
 
@@ -110,7 +111,7 @@ class FaceFinder:
             self.find(np.zeros((DETECTOR_SIZE, DETECTOR_SIZE, 3), np.uint8), landmarks_always=True)
         except (cv2.error, ValueError) as exc:
             raise UserError(f"vision models in {models_dir}: cannot be run by OpenCV "
-                            f"{cv2.__version__}: {_first_line(exc)}") from None
+                            f"{cv2.__version__}: {_last_line(exc)}") from None
 
     def _detect_square(self, rgb: np.ndarray) -> tuple[np.ndarray, float, np.ndarray]:
         """The best-scoring face of a frame padded to a square: box, score, key points."""
