@@ -59,10 +59,6 @@ class HeadGeometry:
         """The geometry as plain floats, for the scalar maths run twice a control step."""
         return _FixedGeometry(self)
 
-    def to_base(self, point_world: np.ndarray) -> np.ndarray:
-        """A world point in the base frame."""
-        return np.array(self.fixed.to_base(point_world))
-
     def head_pose(self, neck: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Head (neck_tilt frame) origin and rotation in the base frame for neck (pan, tilt)."""
         origin, r_head = self.fixed.head_pose(float(neck[0]), float(neck[1]))
@@ -182,12 +178,8 @@ def eye_angles(geom: HeadGeometry, neck: np.ndarray, target_base: np.ndarray) ->
                                     [float(v) for v in target_base]))
 
 
-def head_share(eccentricity: np.ndarray, eye_only_range: float) -> np.ndarray:
-    """The head's part of a gaze shift: the excess of |eccentricity| over the eye-only range."""
-    return np.array(_head_share(float(eccentricity[0]), float(eccentricity[1]), eye_only_range))
-
-
 def _head_share(e0: float, e1: float, eye_only_range: float) -> tuple[float, float]:
+    """The head's part of a gaze shift: the excess of |eccentricity| over the eye-only range."""
     size = math.hypot(e0, e1)
     if size <= eye_only_range:
         return 0.0, 0.0
