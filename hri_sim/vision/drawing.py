@@ -32,7 +32,3 @@ def draw(sighting) -> np.ndarray:
     cv2.putText(image, text, (4, 14), cv2.FONT_HERSHEY_SIMPLEX, 0.45, colour, 1, cv2.LINE_AA)
     return image
 
-
-def jpeg(rgb: np.ndarray, quality: int = 80) -> bytes:
-    from hri_sim.rendering import encode_jpeg
-    return encode_jpeg(rgb, quality, "the perception frame")

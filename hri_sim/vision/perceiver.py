@@ -88,8 +88,9 @@ class CameraPerceiver:
     def observe(self, true_gaze: int, step: int) -> int:
         sighting = self.see(self.frames())
         if self.keep_frames:
-            from hri_sim.vision.drawing import draw, jpeg
-            self.frames_kept.append((step, jpeg(draw(sighting))))
+            from hri_sim.rendering import encode_jpeg
+            from hri_sim.vision.drawing import draw
+            self.frames_kept.append((step, encode_jpeg(draw(sighting), what="the perception frame")))
         return sighting.looking
 
     def close(self) -> None:
