@@ -24,10 +24,11 @@ def _p(p: float | None) -> str:
     return "p < 0.001" if p < 0.001 else f"p = {p:.3f}"
 
 
-def _interval(ci: list, pct: bool = True) -> str:
+def _interval(ci: list) -> str:
+    """A fraction's interval in per cent."""
     if None in ci:
         return "no interval"
-    return f"95 % CI {_pct(ci[0])}-{_pct(ci[1])}" if pct else f"95 % CI {ci[0]:.2f}-{ci[1]:.2f}"
+    return f"95 % CI {_pct(ci[0])}-{_pct(ci[1])}"
 
 
 def _intervals_note(per: dict) -> str:

@@ -109,14 +109,11 @@ def plot(result: AssistResult, target: str | Path) -> None:
     plt.close(fig)
 
 
-def write_outputs(result: AssistResult, out: str | Path, recording: bool = True) -> dict:
-    """Write every output of a run into ``out``; returns the summary."""
+def write_outputs(result: AssistResult, out: str | Path) -> dict:
+    """Write every output of a run but its recording into ``out``; returns the summary."""
     out = Path(out)
     summ = summary(result)
     write_text(out / "trajectory.csv", trajectory_csv(result))
     write_json(out / "summary.json", summ)
     plot(result, out / "assist.png")
-    if recording:
-        from hri_sim.assist.recording import write_recording
-        write_recording(result, out / "assist.rrd")
     return summ

@@ -106,7 +106,7 @@ def run(args) -> int:
             print(f"hri-sim assist: solve at t={s.step * params.dt:.1f} s stopped at "
                   f"{s.status} ({s.solve_ms:.0f} ms); its best plan was used", file=sys.stderr)
     with staged_run(out, "assist", manifest_config, args.overwrite) as staging:
-        summ = write_outputs(result, staging, recording=False)
+        summ = write_outputs(result, staging)
         if not args.no_recording:
             from hri_sim.assist.recording import write_recording
             saved = save or staging / name
