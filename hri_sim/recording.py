@@ -341,9 +341,11 @@ class SessionRecorder:
     def on_step(self, steps_done: int, steps: dict, solves: list) -> None:
         """Called by the session loop after each control step with its per-step arrays
         (hri_sim.session._StepLog.values) and its solve records so far: the new rows go
-        to the live viewer, at most every LiveStream.interval_s."""
+        to the live viewer, at most every LiveStream.interval_s; nothing without one."""
+        if self.live is None:
+            return
         self._steps, self._solves = steps, solves
-        if self.live is not None and self.live.due():
+        if self.live.due():
             self._send_live(steps_done)
 
     def _send_live(self, steps_done: int) -> None:
