@@ -165,16 +165,17 @@ def _render_workers_cpu_s() -> float | None:
     pools = list(render_pool._shared.values())
     if len(pools) != 1:
         return None
-    tick = os.sysconf("SC_CLK_TCK")
-    total = 0.0
-    for worker in pools[0]._workers:
-        try:
-            with open(f"/proc/{worker.pid}/stat", encoding="ascii") as f:
-                fields = f.read().rsplit(")", 1)[1].split()
-        except OSError:
-            return None
-        total += (int(fields[11]) + int(fields[12])) / tick    # utime, stime
-    return total
+    seconds = [_process_cpu_s(worker.pid) for worker in pools[0]._workers]
+    return None if None in seconds else sum(seconds)
+
+
+def _process_cpu_s(pid: int) -> float | None:
+    """CPU seconds a process has used (Linux /proc: utime + stime), None where unknown."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    except OSError:
+        return None
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
 class _Receiver:
@@ -223,17 +224,10 @@ class _Receiver:
 
 def _tree_cpu_s(pid: int) -> float:
     """CPU seconds of a process and its children (Linux /proc; 0 where unknown)."""
-    tick, total = os.sysconf("SC_CLK_TCK"), 0.0
     pids = [pid]
     try:
         children = Path(f"/proc/{pid}/task/{pid}/children").read_text().split()
         pids += [int(c) for c in children]
     except OSError:
         pass
-    for p in pids:
-        try:
-            fields = Path(f"/proc/{p}/stat").read_text().rsplit(")", 1)[1].split()
-        except OSError:
-            continue
-        total += (int(fields[11]) + int(fields[12])) / tick
-    return total
+    return sum(s for s in map(_process_cpu_s, pids) if s is not None)

@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 from hri_sim.commands.options import int_in
+
 
 def add_parser(sub) -> None:
     p = sub.add_parser("validate", help="check simulated sessions against the original logs",
@@ -33,9 +33,9 @@ def run(args) -> int:
     from study.validation_figure import validation_figure
 
     t0 = time.perf_counter()
-    logs, failed = read_logs(args.files, warn=lambda m: print(f"hri-sim validate: {m}", file=sys.stderr))
+    from hri_sim.progress import progress_bar, tell
+    logs, failed = read_logs(args.files, warn=lambda m: tell("validate", m))
     out = ensure_output_dir(args.out)
-    from hri_sim.progress import progress_bar
     with progress_bar(None, "batch", "validate") as bar:
         def progress(total: int, done: int) -> None:
             bar.total = total
@@ -56,7 +56,6 @@ def run(args) -> int:
         print()
         for line in result["verdict"]:
             print(line)
-    from hri_sim.progress import tell
     tell("validate", f"wrote {out}/validate.json, validate.png, validate.svg, verdict.md "
                      f"({2 * len(logs) * args.sessions} sessions, "
                      f"{time.perf_counter() - t0:.1f} s wall)")
