@@ -510,7 +510,7 @@ class SessionRecorder:
 
 def _log_steps(rec, v: dict, steps: np.ndarray, dt: float) -> None:
     """The per-step signals of control steps ``steps`` (``v``: their rows)."""
-    index = [rr.TimeColumn(STEP, sequence=steps), rr.TimeColumn(SIM_TIME, duration=steps * dt)]
+    index = _step_index(steps, dt)
     per_step = {"interaction/connection": v["x"][:, 0], "interaction/awkwardness": v["x"][:, 1],
                 "interaction/d": v["d"], "interaction/z": v["z"],
                 **{f"interaction/u{i}": v["u"][:, i] for i in range(5)},
@@ -522,7 +522,8 @@ def _log_steps(rec, v: dict, steps: np.ndarray, dt: float) -> None:
                          columns=rr.Scalars.columns(scalars=np.asarray(values, dtype=float)))
 
 
-def _solve_index(steps: np.ndarray, dt: float) -> list:
+def _step_index(steps: np.ndarray, dt: float) -> list:
+    """The time columns of rows stamped at control steps ``steps``: step and sim_time."""
     return [rr.TimeColumn(STEP, sequence=steps), rr.TimeColumn(SIM_TIME, duration=steps * dt)]
 
 
@@ -538,18 +539,18 @@ def _log_solves(rec, solves: list, dt: float) -> None:
         "mpc/deadline_miss": [int(r.failure_kind == "deadline") for r in solves],
     }
     for path, values in per_solve.items():
-        rec.send_columns(path, indexes=_solve_index(solve_steps, dt),
+        rec.send_columns(path, indexes=_step_index(solve_steps, dt),
                          columns=rr.Scalars.columns(scalars=np.asarray(values, dtype=float)))
     timed = [r for r in solves if r.mpc_ms is not None]
     if timed:
-        rec.send_columns("mpc/solve_ms", indexes=_solve_index(np.array([r.step for r in timed]), dt),
+        rec.send_columns("mpc/solve_ms", indexes=_step_index(np.array([r.step for r in timed]), dt),
                          columns=rr.Scalars.columns(scalars=[r.mpc_ms for r in timed]))
     predicted = [r for r in solves if r.plan.predicted is not None]
     if predicted:
         p_steps = np.array([r.step for r in predicted])
         horizon = np.stack([r.plan.predicted for r in predicted])      # (S, P, 2)
         for j, name in enumerate(("connection", "awkwardness")):
-            rec.send_columns(f"mpc/prediction/{name}", indexes=_solve_index(p_steps, dt),
+            rec.send_columns(f"mpc/prediction/{name}", indexes=_step_index(p_steps, dt),
                              columns=rr.Scalars.columns(scalars=horizon[:, :, j].ravel())
                              .partition([horizon.shape[1]] * len(p_steps)))
 
@@ -632,8 +633,7 @@ def _log_perception_series(rec, series: dict, lo: int, hi: int, dt: float) -> No
         return
     steps = np.arange(lo, hi)
     for path, values in series.items():
-        rec.send_columns(path, indexes=[rr.TimeColumn(STEP, sequence=steps),
-                                        rr.TimeColumn(SIM_TIME, duration=steps * dt)],
+        rec.send_columns(path, indexes=_step_index(steps, dt),
                          columns=rr.Scalars.columns(scalars=np.asarray(values[lo:hi], dtype=float)))
 
 
@@ -651,7 +651,7 @@ def _send_perception_frames(rec, frames: list, dt: float) -> None:
     if not frames:
         return
     steps = np.array([step for step, _ in frames])
-    rec.send_columns("cameras/perception/image", indexes=_solve_index(steps, dt),
+    rec.send_columns("cameras/perception/image", indexes=_step_index(steps, dt),
                      columns=rr.EncodedImage.columns(blob=[jpeg for _, jpeg in frames],
                                                      media_type=["image/jpeg"] * len(frames)))
 
