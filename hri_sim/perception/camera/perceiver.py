@@ -62,7 +62,7 @@ class CameraPerceiver:
 
     def see(self, frame: np.ndarray) -> Sighting:
         """Decide from one RGB frame (uint8, height x width x 3) of the calibrated size;
-        any other frame is refused in one line (a UserError, face.check_frame) before
+        any other frame is refused in one line (InvalidInput, face.check_frame) before
         anything is counted."""
         check_frame(frame, (self.calibration.width, self.calibration.height))
         t0 = time.perf_counter()
