@@ -37,6 +37,8 @@ COMMANDS: dict[str, Command] = {c.name: c for c in (
             "hri_sim.commands.fit_participants"),
     Command("validate", "check simulated sessions against the original logs",
             "hri_sim.commands.validate"),
+    Command("robot", "drive a real robot head (Reachy Mini) with the same policy",
+            "hri_sim.commands.robot"),
 )}
 
 

@@ -18,6 +18,7 @@ from pathlib import Path
 from controllers.eye_contact.model import GOALS
 from hri_sim.perception.base import PERCEPTIONS
 from hri_sim.perception.camera import PERCEPTION_CAMERAS
+from hri_sim.robots.reachy_mini import ROBOTS
 
 #: The largest seed taken: NumPy's SeedSequence takes any non-negative integer; a
 #: seed is kept exactly (recorded as text where a format's integers are 64-bit).
@@ -73,6 +74,17 @@ def frame_size(text: str) -> tuple[int, int]:
     if not (16 <= width <= 4096 and 16 <= height <= 4096):
         raise argparse.ArgumentTypeError(f"expected 16..4096 pixels a side, got {text!r}")
     return width, height
+
+
+def position(text: str) -> tuple[float, float, float]:
+    """X,Y,Z in metres, e.g. 0.6,0,0.1."""
+    try:
+        values = tuple(float(v) for v in text.split(","))
+    except ValueError:
+        values = ()
+    if len(values) != 3 or not all(math.isfinite(v) for v in values):
+        raise argparse.ArgumentTypeError(f"expected X,Y,Z in metres, e.g. 0.6,0,0.1, got {text!r}")
+    return values
 
 
 def seconds_range(text: str) -> tuple[float, float]:
@@ -165,6 +177,20 @@ def _flags() -> dict[str, tuple[tuple[str, ...], dict]]:
         "wizard-error": (("--wizard-error",), dict(
             type=float, default=0.05, metavar="P",
             help="the wizard's chance of a wrong report per step (default: %(default)s)")),
+        # a robot (hri-sim robot)
+        "robot": (("--robot",), dict(choices=tuple(ROBOTS), default="reachy-mini",
+                                     help="the robot to drive (default: %(default)s)")),
+        "robot-url": (("--url",), dict(default="http://127.0.0.1:8000", metavar="URL",
+                                       help="the robot's API, http://HOST[:PORT] (default: "
+                                            "%(default)s, the daemon on this machine)")),
+        "person-position": (("--person-position",), dict(
+            type=position, default=(0.6, 0.0, 0.0), metavar="X,Y,Z",
+            help="where the person's face is, in metres in the robot's frame (x forward, y "
+                 "left, z up, from the neutral head's origin) (default: 0.6,0,0)")),
+        "camera-fov-deg": (("--camera-fov-deg",), dict(
+            type=positive_float, default=45.0, metavar="DEG",
+            help="--perception camera or file:VIDEO: the camera's vertical field of view "
+                 "(default: %(default)s)")),
         # outputs
         "out": (("--out",), dict(type=Path, default=None, help="output folder")),
         "overwrite": (("--overwrite",), dict(action="store_true",

@@ -204,3 +204,30 @@ def log_properties(rec, result, options: RecordingOptions, frames: dict) -> None
         rerun_sdk=rr.__version__, numpy=np.__version__))
     send_layout(rec, result, options.describe())
     rec.send_property("complete", rr.AnyValues(frames=int(sum(frames.values()))))
+
+
+def log_body_series(rec, result) -> None:
+    """A body's own per-sample signals (``result.body_series``: a robot's, from
+    hri_sim.robots.body.RobotBody.series), each sample at its time since the session's
+    start: scalars, 3D arrows from the origin (the head's commanded and measured gaze)
+    and static points (the person's face); and the per-step series."""
+    series = getattr(result, "body_series", None)
+    if not series or not len(series["t"]):
+        return
+    index = [rr.TimeColumn(STEP, sequence=np.asarray(series["step"])),
+             rr.TimeColumn(SIM_TIME, duration=np.asarray(series["t"], dtype=float))]
+    for path, values in series["values"].items():
+        rec.send_columns(path, indexes=index,
+                         columns=rr.Scalars.columns(scalars=np.asarray(values, dtype=float)))
+    for path, (vectors, colour) in series.get("arrows", {}).items():
+        vectors = np.asarray(vectors, dtype=float)
+        rec.send_columns(path, indexes=index,
+                         columns=[*rr.Arrows3D.columns(vectors=vectors).partition(
+                             [1] * len(vectors)),
+                                  *rr.Arrows3D.columns(colors=[colour] * len(vectors))])
+    for path, (point, colour) in series.get("points", {}).items():
+        rec.log(path, rr.Points3D([point], colors=[colour], radii=[0.03]), static=True)
+    for path, values in series.get("per_step", {}).items():
+        values = np.asarray(values, dtype=float)
+        rec.send_columns(path, indexes=step_index(np.arange(len(values)), result.signals.dt),
+                         columns=rr.Scalars.columns(scalars=values))

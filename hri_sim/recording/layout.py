@@ -67,6 +67,17 @@ SERIES: dict[str, Style] = {
     "mpc/deadline_miss": Style("deadline miss", ORANGE, NARROW),
     "perception/face_found": Style("face found", GREEN),
     "perception/facing_deg": Style("head's angle off the robot's eyes (deg)", PINK),
+    "perception/key_presses": Style("wizard's key presses", ORANGE),
+    # A robot's head (hri-sim robot): the goal, the rate-limited target, the pose read back.
+    "robot/head/goal_yaw": Style("yaw goal (deg)", GREEN, WIDE),
+    "robot/head/target_yaw": Style("yaw target sent (deg)", YELLOW, MEDIUM),
+    "robot/head/measured_yaw": Style("yaw read back (deg)", SKY, NARROW),
+    "robot/head/goal_pitch": Style("pitch goal (deg, down +)", GREEN, WIDE),
+    "robot/head/target_pitch": Style("pitch target sent (deg)", YELLOW, MEDIUM),
+    "robot/head/measured_pitch": Style("pitch read back (deg)", SKY, NARROW),
+    "robot/head/goal_error_deg": Style("head off its goal (deg)", VERMILLION),
+    "robot/head/face_error_deg": Style("head off the face (deg)", PURPLE),
+    "robot/command_late_ms": Style("command late (ms)", ORANGE),
 }
 
 #: The MPC's horizon, one series per step ahead: the hue of the state it predicts,
@@ -223,11 +234,15 @@ def about_markdown(config: dict, summary: dict, recording: dict) -> str:
     """The text panel: what the session was (its configuration, the recording's
     settings) and what came of it (the headline statistics)."""
     goal, policy, seed = config.get("goal"), config.get("policy"), config.get("seed")
-    physics = ("kinematic (no physics)" if config.get("kinematic")
-               else f"{config.get('physics_hz')} Hz physics")
+    if config.get("robot"):             # a robot session (hri-sim robot): real time
+        length = f"{_number(config.get('seconds'), 1)} s on the robot {config['robot']} " \
+                 f"at {config.get('url')}"
+    else:
+        physics = ("kinematic (no physics)" if config.get("kinematic")
+                   else f"{config.get('physics_hz')} Hz physics")
+        length = f"{_number(config.get('seconds'), 1)} s simulated, {physics}"
     lines = [f"### Session: goal {goal}, policy {policy}, seed {seed}", "",
-             f"{_number(config.get('seconds'), 1)} s simulated, {physics}, "
-             f"perception {config.get('perception')}.", "",
+             f"{length}, perception {config.get('perception')}.", "",
              "#### Headline statistics", "", "| | |", "|---|---|"]
     lines += [f"| {label} | {value} |" for label, value in headline_rows(summary)]
     lines += ["", "#### Configuration", "", "| setting | value |", "|---|---|"]
@@ -271,8 +286,19 @@ PLOTS: dict[str, tuple[tuple[str, ...], bool]] = {
     "plan source": (("mpc/status",), False),
     "joint angles": (("robot/joints/*/q", "robot/joints/*/target"), False),
     "joint torques": (("robot/joints/*/torque",), False),
-    "perception signals": (("perception/face_found", "perception/facing_deg"), False),
+    "perception signals": (("perception/face_found", "perception/facing_deg",
+                            "perception/key_presses"), False),
+    "robot head: yaw": (("robot/head/goal_yaw", "robot/head/target_yaw",
+                         "robot/head/measured_yaw"), False),
+    "robot head: pitch": (("robot/head/goal_pitch", "robot/head/target_pitch",
+                           "robot/head/measured_pitch"), False),
+    "robot head: error": (("robot/head/goal_error_deg", "robot/head/face_error_deg"), False),
+    "robot timing": (("robot/command_late_ms",), False),
 }
+#: The views of a robot session's head alone.
+ROBOT_PLOTS = ("robot head: yaw", "robot head: pitch", "robot head: error", "robot timing")
+#: A MuJoCo body's joints (none on a robot).
+JOINT_PLOTS = ("joint angles", "joint torques")
 STACKED = ("connection and awkwardness", "person's gaze", "robot's eye contact")
 
 
@@ -283,21 +309,25 @@ def _plot(name: str) -> rrb.TimeSeriesView:
                               plot_legend=rrb.PlotLegend("LeftTop"))
 
 
-def make_blueprint(render: bool = True, perception_frames: bool = False) -> rrb.Blueprint:
+def make_blueprint(render: bool = True, perception_frames: bool = False,
+                   robot: bool = False) -> rrb.Blueprint:
     """The layout a session recording opens with: the cameras side by side; the 3D
     scene over the text panel; connection and awkwardness with the MPC's prediction,
     the person's gaze, the robot's eye contact and, in tabs, events, plant inputs, the
-    MPC and the joints, all on ``sim_time``."""
+    MPC and the joints (a robot session's: its head's goal, target and pose, in their
+    place), all on ``sim_time``."""
     cameras = [rrb.Spatial2DView(origin=f"cameras/{name}", name=name)
                for name in (CAMERAS if render else ())]
     if perception_frames:
         cameras.append(rrb.Spatial2DView(origin="cameras/perception", name="perception"))
     scene = rrb.Spatial3DView(origin="world", name="3D scene",
-                              eye_controls=rrb.EyeControls3D(position=EYE_POSITION,
-                                                             look_target=EYE_TARGET))
+                              eye_controls=None if robot else rrb.EyeControls3D(
+                                  position=EYE_POSITION, look_target=EYE_TARGET))
     about = rrb.TextDocumentView(origin=ABOUT, name="session")
-    tabs = [_plot(name) for name in PLOTS
-            if name not in STACKED and (name != "perception signals" or perception_frames)]
+    hidden = set(STACKED) | set(JOINT_PLOTS if robot else ROBOT_PLOTS)
+    if not perception_frames and not robot:
+        hidden.add("perception signals")
+    tabs = [_plot(name) for name in PLOTS if name not in hidden]
     signals = rrb.Vertical(*(_plot(name) for name in STACKED), rrb.Tabs(*tabs),
                            row_shares=[3, 1.4, 1.4, 2])
     left = rrb.Vertical(scene, about, row_shares=[3, 2])
@@ -321,4 +351,5 @@ def send_layout(rec, result, recording: dict) -> None:
     log_about(rec, result, recording)
     rec.send_blueprint(make_blueprint(render=bool(recording.get("render", True)),
                                       perception_frames=bool(getattr(result, "perception_frames",
-                                                                     None))))
+                                                                     None)),
+                                      robot=bool(getattr(result, "body_series", None))))

@@ -28,6 +28,16 @@ Entity paths (one list, here):
   ``mpc/prediction/{connection, awkwardness}``: the horizon's prediction at each
   solve (one series per step ahead).
 
+- A robot session's (``hri-sim robot``; hri_sim.robots.body), per sample of the head
+  (15 a second, stamped at their wall-clock time since the start):
+  ``robot/head/{goal,target,measured}_{yaw,pitch}`` (degrees: the goal the decision
+  gave, the rate-limited target sent, the pose read back), ``robot/head/goal_error_deg``
+  and ``robot/head/face_error_deg`` (the pose read back against the goal and against
+  the face), ``world/robot/gaze/{commanded,measured}`` (arrows from the head's origin)
+  and ``world/person`` (the face, static); per step ``robot/command_late_ms`` (how
+  late the step's first command left). Its ``robot/eye_contact`` is measured on the
+  pose read back.
+
 - ``about``: a markdown text document (static): the session's configuration and
   headline statistics, for the viewer's text panel.
 
@@ -59,7 +69,8 @@ import rerun as rr
 from controllers.errors import InvalidInput
 from hri_sim.physics.render_pool import default_render_workers, release_pool, shared_pool
 from hri_sim.physics.rendering import CAMERAS, CameraRenderer
-from hri_sim.recording.entities import (SIM_TIME, STEP, body_path, log_perception,
+from hri_sim.recording.entities import (SIM_TIME, STEP, body_path, log_body_series,
+                                        log_perception,
                                         log_perception_series, log_perception_statistics,
                                         log_properties, log_solves, log_static_scene,
                                         log_steps, quat_wxyz_to_xyzw, send_perception_frames)
@@ -374,6 +385,7 @@ class SessionRecorder:
         if self._sample_t:
             self._log_samples(rec)
         log_perception(rec, result, dt)
+        log_body_series(rec, result)
         log_properties(rec, result, self.options, self.frames)
 
     def _log_samples(self, rec, lo: int = 0) -> None:

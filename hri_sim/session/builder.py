@@ -37,16 +37,19 @@ class SessionParts:
 
 def build_session(config: SessionConfig, streams: dict[str, np.random.Generator], *,
                   body: Embodiment | None = None, perceiver: GazePerceiver | None = None,
-                  with_policy: bool = True, keep_frames: bool = False) -> SessionParts:
+                  human: Participant | None = None, with_policy: bool = True,
+                  keep_frames: bool = False) -> SessionParts:
     """The parts of the session ``config`` describes, from ``streams``
     (``independent_streams(seed, SESSION_STREAMS)``).
 
-    body, perceiver: given parts used instead of the configured ones; with_policy:
+    body, perceiver, human: given parts used instead of the configured ones (a
+    robot's body, a real person's perceived gaze: hri_sim.robots); with_policy:
     False for an environment, where the caller decides; keep_frames: a camera
     perceiver keeps the frames it decided from (for a recording).
     """
     model = config.model()
-    human = make_participant(DEFAULT_PARTICIPANT, config.human, model.dt, streams["human"])
+    if human is None:
+        human = make_participant(DEFAULT_PARTICIPANT, config.human, model.dt, streams["human"])
     policy = None
     if with_policy:
         policy = make_policy(config.policy, PolicyContext(

@@ -142,6 +142,11 @@ class SessionConfig:
         if not 0 < self.eye_contact_tolerance_deg < 90:
             raise InvalidInput(f"eye_contact_tolerance_deg: expected 0..90, got "
                                f"{self.eye_contact_tolerance_deg!r}")
+        self.refuse_idle()
+
+    def refuse_idle(self) -> None:
+        """Refuse a setting that differs from its default and cannot act on this session
+        (refuse_idle_settings)."""
         refuse_idle_settings({f.name: getattr(self, f.name) for f in fields(self)},
                              [(self.kinematic, self.perception, self.policy)])
 

@@ -42,9 +42,10 @@ def session_figure(result) -> dict[str, bytes]:
     top.legend(loc="lower left", bbox_to_anchor=(0.0, 1.0), ncol=4, frameon=False, fontsize=7,
                borderaxespad=0.2, handlelength=1.6, columnspacing=1.0)
     top.grid(alpha=0.3)
-    fig.suptitle(f"goal {c.goal}, policy {c.policy}, seed {c.seed}, "
-                  f"{'kinematic' if c.kinematic else f'physics {c.physics_hz} Hz'}, "
-                  f"{k * dt:g} s")
+    robot = getattr(c, "robot", None)         # a robot session (hri_sim.robots.config)
+    body = (f"on the robot {robot}" if robot else
+            "kinematic" if c.kinematic else f"physics {c.physics_hz} Hz")
+    fig.suptitle(f"goal {c.goal}, policy {c.policy}, seed {c.seed}, {body}, {k * dt:g} s")
 
     rows = (("robot looks", s.robot_gaze, COLOURS["robot"]),
             ("person looks", s.human_gaze, COLOURS["person"]),
@@ -67,7 +68,7 @@ def session_figure(result) -> dict[str, bytes]:
              ls=":", label="mutual gaze")
     low.set_ylim(-5, 105)
     low.set_ylabel("% of step")
-    low.set_xlabel("simulated time (s)")
+    low.set_xlabel("time (s)" if robot else "simulated time (s)")
     low.legend(loc="lower left", bbox_to_anchor=(0.0, 1.0), ncol=2, frameon=False, fontsize=7,
                borderaxespad=0.2)
     low.grid(alpha=0.3)

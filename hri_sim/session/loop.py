@@ -9,6 +9,10 @@ interaction advances by the spec's plant with the true gaze (and the belief with
 the perceived one), and the body turns the decision into gaze targets and runs
 its physics (PD every physics step, blinks, eye contact measured) -> the step is
 logged.
+
+A part of the session may end it early by raising ``SessionEnded`` (a robot that
+stopped answering, a video that ran out): the steps completed are kept, the step
+cut short is not, and the result says why (``ended``).
 """
 
 from __future__ import annotations
@@ -21,6 +25,7 @@ import numpy as np
 from controllers.eye_contact.mpc import Plan
 from controllers.policies import Belief, GazePolicy, checked_decisions, decision_steps, policy_name
 from hri_sim.infra.randomness import SESSION_STREAMS, independent_streams
+from hri_sim.participants.base import Participant
 from hri_sim.perception.base import GazePerceiver
 from hri_sim.physics.embodiment import Embodiment
 from hri_sim.policies.planning import Planner, SolveRecord
@@ -29,6 +34,11 @@ from hri_sim.session.builder import build_session
 from hri_sim.session.config import SessionConfig
 from hri_sim.session.interaction import Interaction, StepRecord
 from hri_sim.session.statistics import SessionSignals, perception_accuracy, session_fields, summarize
+
+
+class SessionEnded(Exception):
+    """Raised by a part of a session (its body, its person or its perceiver) to end it
+    after the steps it completed; the message says why, in one line."""
 
 
 @dataclass
@@ -54,6 +64,12 @@ class SessionResult:
     # The per-step arrays above by one set of names, and dt (_StepLog.values: the same
     # arrays, not copies), as the recorder logs them.
     step_arrays: dict = field(default_factory=dict, repr=False)
+    # Why the session ended before its last step (SessionEnded's message), if it did.
+    ended: str | None = None
+    # The body's own counts for the summary, and its own per-sample signals for the
+    # recording (a robot's: hri_sim.robots.body.RobotBody.stats and .series).
+    body_stats: dict = field(default_factory=dict)
+    body_series: dict = field(default_factory=dict, repr=False)
 
     _summary: dict | None = field(default=None, init=False, repr=False)
 
@@ -72,14 +88,15 @@ class SessionResult:
         pd = {"pd": self.pd, **({"pd_fallback": self.pd_fallback} if self.pd_fallback else {})}
         return {**session_fields(c.describe()), **pd, **stats,
                 **perception_accuracy(self.signals.human_gaze, self.perceived_gaze),
-                **self.perceiver_stats, "wall_s": self.wall_s,
+                **self.perceiver_stats, **self.body_stats, "wall_s": self.wall_s,
                 "realtime_factor": simulated / self.wall_s if self.wall_s > 0 else float("inf")}
 
 
 def run_session(config: SessionConfig, body: Embodiment | None = None,
                 perceiver: GazePerceiver | None = None, recorder=None,
-                progress=None, pacer=None) -> SessionResult:
-    """Run one session; ``body`` defaults to the MuJoCo head (or kinematic mode).
+                progress=None, pacer=None, human: Participant | None = None) -> SessionResult:
+    """Run one session; ``body`` defaults to the MuJoCo head (or kinematic mode),
+    ``perceiver`` and ``human`` (the person) to the configured ones.
 
     progress: called as progress(steps_done, steps) after every control step.
 
@@ -93,7 +110,8 @@ def run_session(config: SessionConfig, body: Embodiment | None = None,
     t0 = time.perf_counter()
     try:
         parts = build_session(config, independent_streams(config.seed, SESSION_STREAMS),
-                              body=body, perceiver=perceiver, keep_frames=recorder is not None)
+                              body=body, perceiver=perceiver, human=human,
+                              keep_frames=recorder is not None)
         if recorder is not None:
             parts.body.attach_recorder(recorder, config.physics_hz)
             recorder.watch_perceiver(parts.perceiver)   # its frames streamed as they are made
@@ -108,6 +126,8 @@ def run_session(config: SessionConfig, body: Embodiment | None = None,
         result.perceiver_stats = parts.perceiver.stats()
         result.perception_frames = parts.perceiver.frames_kept
         result.perception_series = parts.perceiver.series()
+        if hasattr(parts.body, "stats"):
+            result.body_stats, result.body_series = parts.body.stats(), parts.body.series()
         if recorder is not None:
             recorder.drain()        # the frames still being rendered belong to the session
         # The session's time: through its last rendered frame; writing the recording's
@@ -137,6 +157,7 @@ def _loop(config: SessionConfig, interaction: Interaction, policy: GazePolicy,
     decisions: tuple[int, ...] = ()
     if pacer is not None:
         pacer.wait_until(0.0)
+    ended, done = None, K
     for k in range(K):
         if k % n == 0:
             t0 = time.perf_counter()
@@ -146,7 +167,11 @@ def _loop(config: SessionConfig, interaction: Interaction, policy: GazePolicy,
                 records.append(SolveRecord(step=k, source="policy", mpc_ms=ms, plan=Plan(
                     robot_gaze=decisions, cost=float("nan"), solve_ms=ms,
                     backend=policy_name(policy), status="policy")))
-        log.record(k, interaction.step(decisions[k % n]))
+        try:
+            log.record(k, interaction.step(decisions[k % n]))
+        except SessionEnded as end:
+            ended, done = str(end), k
+            break
         if on_step is not None:
             on_step(k + 1, steps, records)
         if pacer is not None:
@@ -154,6 +179,10 @@ def _loop(config: SessionConfig, interaction: Interaction, policy: GazePolicy,
         if progress is not None:
             progress(k + 1, K)
 
+    if done < K:
+        log.truncate(done)
+        steps = log.values(model.dt)
+        records[:] = [r for r in records if r.step < done]
     signals = SessionSignals(
         dt=model.dt, robot_gaze=log.robot_gaze, human_gaze=log.human_gaze,
         eye_contact=log.eye_contact, mutual_gaze=log.mutual, x=log.x, u=log.u,
@@ -162,7 +191,8 @@ def _loop(config: SessionConfig, interaction: Interaction, policy: GazePolicy,
         deadline_misses=planner.deadline_misses if planner else 0,
         y_ref=tuple(model.goal.y_ref), q=tuple(model.goal.q), plans=plans(config.policy))
     return SessionResult(config=config, signals=signals, solves=records, d=log.d, z=log.z,
-                         perceived_gaze=log.perceived, wall_s=0.0, step_arrays=steps)
+                         perceived_gaze=log.perceived, wall_s=0.0, step_arrays=steps,
+                         ended=ended)
 
 
 class _StepLog:
@@ -186,6 +216,12 @@ class _StepLog:
                 "human_gaze": self.human_gaze, "perceived_gaze": self.perceived,
                 "robot_gaze": self.robot_gaze, "eye_contact": self.eye_contact,
                 "mutual_gaze": self.mutual, "blinks": self.blinks}
+
+    def truncate(self, steps: int) -> None:
+        """Keep the first ``steps`` rows (a session that ended early)."""
+        for name in ("robot_gaze", "human_gaze", "perceived", "eye_contact", "mutual", "blinks",
+                     "x", "u", "d", "z"):
+            setattr(self, name, getattr(self, name)[:steps])
 
     def record(self, k: int, r: StepRecord) -> None:
         self.robot_gaze[k], self.human_gaze[k], self.perceived[k] = (
