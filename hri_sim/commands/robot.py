@@ -22,7 +22,7 @@ from hri_sim.policies.registry import check_buildable
 from hri_sim.recording.recorder import RecordingOptions, SessionRecorder
 from hri_sim.robots.config import RobotSessionConfig
 from hri_sim.robots.perception import ROBOT_PERCEPTIONS, PerceptionSpec
-from hri_sim.robots.session import robot_session, run_robot_session
+from hri_sim.robots.session import robot_session, robot_summary, run_robot_session
 from hri_sim.session.figure import session_figure
 
 #: What the command prints by default (--json: the whole summary).
@@ -96,8 +96,7 @@ def _run(args, print_result) -> int:
             with progress_bar(config.control_steps, "step", "robot") as bar:
                 result = run_robot_session(config, robot, recorder=recorder,
                                            progress=lambda done, total: bar.update(1))
-            summary = {**result.summary(), "robot_version": robot.version,
-                       "ended_early": result.ended}
+            summary = robot_summary(result, robot)
             write_figure(staging, "session", session_figure(result))
             write_json(staging / "summary.json", summary)
     print_result(json.dumps(summary if args.json else {k: summary.get(k) for k in HEADLINE},

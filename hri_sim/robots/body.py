@@ -61,7 +61,7 @@ class RobotBody:
         self._last_time = 0.0
         self._goal: tuple[float, float] | None = None
         self.counts = {"clamped_goals": 0, "rate_limited_samples": 0, "unanswered_calls": 0,
-                       "ignored_targets": 0, "late_steps": 0}
+                       "ignored_targets": 0, "late_steps": 0, "steps_without_a_pose": 0}
         self.lost_after: float | None = None          # silence before the robot was given up
         self.ended: str | None = None
         # Per sample (time since the start, s), per step and per goal change.
@@ -134,7 +134,8 @@ class RobotBody:
             read += 1
             in_contact += int(face_error <= self.tolerance_deg)
         self._step += 1
-        contact = in_contact / read if read else 0.0
+        self.counts["steps_without_a_pose"] += int(read == 0)
+        contact = in_contact / read if read else 0.0        # unseen: counted as no contact
         return StepOutcome(eye_contact=contact, mutual_gaze=contact * human_looks, blinks_started=0)
 
     def _record(self, t, k, goal, target, measured, goal_error, face_error) -> None:

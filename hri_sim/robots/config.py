@@ -28,6 +28,9 @@ from hri_sim.session.config import FLAGS, PHYSICS_SETTINGS, SessionConfig
 DEFAULT_PERSON = (0.6, 0.0, 0.0)
 #: A camera's vertical field of view by default (deg): a common webcam's.
 DEFAULT_CAMERA_FOV_DEG = 45.0
+#: What a robot session's summary says of the robot, after the session's own fields.
+ROBOT_FIELDS = ("robot", "url", "person_position", "camera_fov_deg", "samples_per_step",
+                "max_speed_deg_s")
 #: The head settings of hri-sim's own body that act on a robot: the tolerance alone.
 ROBOT_IDLE = tuple(s for s in PHYSICS_SETTINGS if s != "eye_contact_tolerance_deg")
 

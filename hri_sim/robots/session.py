@@ -17,7 +17,7 @@ import numpy as np
 
 from hri_sim.infra.randomness import SESSION_STREAMS, independent_streams
 from hri_sim.robots.body import RobotBody
-from hri_sim.robots.config import RobotSessionConfig
+from hri_sim.robots.config import ROBOT_FIELDS, RobotSessionConfig
 from hri_sim.robots.perception import build_perception
 from hri_sim.robots.reachy_mini import ROBOTS, RobotError, RobotUnreachable
 from hri_sim.session.loop import SessionResult, run_session
@@ -110,3 +110,12 @@ def run_robot_session(config: RobotSessionConfig, robot, recorder=None, progress
         if person is not None:
             person.close()
     return result
+
+
+def robot_summary(result: SessionResult, robot) -> dict:
+    """summary.json's content: a simulated session's summary (its settings, statistics
+    and the robot body's own), the robot's settings, its version, and why the session
+    ended early if it did (null otherwise)."""
+    described = result.config.describe()
+    return {**result.summary(), **{k: described[k] for k in ROBOT_FIELDS},
+            "robot_version": robot.version, "ended_early": result.ended}
