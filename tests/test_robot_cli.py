@@ -10,6 +10,7 @@ import json
 import os
 import signal
 import socket
+import subprocess
 
 import pytest
 
@@ -153,3 +154,33 @@ def test_ctrl_c_and_sigterm_send_the_head_to_the_neutral_pose(sig, code, tmp_pat
     assert server.targets, "the session had started"
     assert server.gotos[-1][:2] == (0.0, 0.0) and len(server.gotos) == 2
     assert not (tmp_path / "o").exists()
+
+
+def test_the_wizard_at_the_terminal_tells_the_robot_the_persons_gaze(tmp_path):
+    """Space bar presses on the session's stdin, written when the stand-in has had its
+    20th, 25th and 30th pose reads (steps 4-6): the person reads as looking from then,
+    and not before; the presses are counted, and there is no truth to score against."""
+    process = {}
+
+    def space():
+        process["proc"].stdin.write(b" ")
+        process["proc"].stdin.flush()
+
+    server = StandIn(after_reads={n: space for n in (20, 25, 30)})
+    try:
+        proc = start("robot", "--url", server.url, "--seconds", "5", "--perception", "wizard",
+                     "--out", str(tmp_path / "o"), "--json", stdin=subprocess.PIPE)
+        process["proc"] = proc
+        proc.wait(timeout=300)          # stdin kept open for the presses (not communicate)
+        err = proc.stderr.read()        # a few lines: no progress bar without a terminal
+        proc.stdin.close()
+        proc.stderr.close()
+        wait_gone({proc.pid})
+    finally:
+        server.close()
+    assert proc.returncode == 0, err.decode()
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
+    assert summary["perception"] == "wizard" and summary["wizard_presses"] == 3
+    assert summary["perception_accuracy_same_step"] is None
+    gaze = read_recording(tmp_path / "o" / "robot.rrd").scalar("human/gaze")
+    assert not gaze[:4].any() and gaze.any()
