@@ -184,3 +184,22 @@ def test_the_wizard_at_the_terminal_tells_the_robot_the_persons_gaze(tmp_path):
     assert summary["perception_accuracy_same_step"] is None
     gaze = read_recording(tmp_path / "o" / "robot.rrd").scalar("human/gaze")
     assert not gaze[:4].any() and gaze.any()
+
+
+def test_bench_robot_times_the_round_trips_and_the_settling(standin):
+    """``hri-sim bench robot`` against the stand-in (its head halves the error on every
+    pose read): every change settles; the head is sent to the neutral pose at the end."""
+    run = run_cli("bench", "robot", "--url", standin.url, "--changes", "2")
+    assert run.returncode == 0, run.stderr
+    lines = run.stdout.splitlines()
+    assert any(line.startswith("set_target round trip") and "n=200" in line for line in lines)
+    assert any(line.startswith("head pose round trip") and "n=200" in line for line in lines)
+    settled = [line for line in lines if line.startswith("20 deg change")]
+    assert len(settled) == 4 and all("0/2 not settled" in line for line in settled), run.stdout
+    assert standin.gotos[-1][:2] == (0.0, 0.0)
+
+
+def test_bench_robot_refuses_an_unreachable_robot_in_one_line():
+    run = run_cli("bench", "robot", "--url", f"http://127.0.0.1:{closed_port()}")
+    assert run.returncode == 2
+    assert "no answer" in one_error_line(run) and "connection refused" in run.stderr

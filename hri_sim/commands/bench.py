@@ -54,6 +54,12 @@ def _bench_validate(args) -> int:
     return 0
 
 
+def _bench_robot(args) -> int:
+    from hri_sim.bench import robot
+    robot.run(url=args.url, robot=args.robot, changes=args.changes, step_deg=args.step_deg)
+    return 0
+
+
 def add_parser(sub) -> None:
     p = command_parser(sub, "bench", __doc__)
     targets = p.add_subparsers(dest="target", metavar="TARGET")
@@ -117,3 +123,11 @@ def add_parser(sub) -> None:
     v.add_argument("--runs", type=flags.int_in(1, 100), default=3, help="default: %(default)s")
     flags.add(v, "workers")
     v.set_defaults(run=_bench_validate)
+
+    r = targets.add_parser("robot", help="a robot's command round trip and its head's settling")
+    flags.add(r, "robot", "robot-url")
+    r.add_argument("--changes", type=flags.int_in(2, 1000), default=10,
+                   help="gaze changes per way of commanding them (default: %(default)s)")
+    r.add_argument("--step-deg", type=flags.positive_float, default=20.0, metavar="DEG",
+                   help="each change's size, in yaw (default: %(default)s)")
+    r.set_defaults(run=_bench_robot)

@@ -28,7 +28,8 @@ from hri_sim.robots.safety import (LOST_AFTER_S, MAX_SPEED_DEG_S, RateLimiter, W
 from hri_sim.session.loop import SessionEnded
 
 #: Target sent and pose read this many times a control step (15 Hz): each pair of calls
-#: takes about 10-15 ms on the simulator (docs/robots.md), a fifth of the interval.
+#: takes about 30-40 ms on the simulator on a loaded machine (docs/robots.md), within
+#: the 67 ms between samples.
 SAMPLES_PER_STEP = 5
 #: Where the head looks from: the origin of the robot's frame (the neutral head's).
 ORIGIN = np.zeros(3)

@@ -30,8 +30,8 @@ from hri_sim.infra.errors import SetupError
 from hri_sim.robots.safety import HeadLimits
 
 #: The limit of each call in the session's loop (a target sent, a pose read): connecting,
-#: and waiting for the answer (seconds). A call on the simulator takes 4-9 ms on a
-#: loaded 2-core machine (docs/robots.md); these leave room for a robot on Wi-Fi and a
+#: and waiting for the answer (seconds). A call on the simulator takes 13-21 ms
+#: (median; p99 under 40 ms) on a loaded 2-core machine (docs/robots.md); these leave room for a robot on Wi-Fi and a
 #: busy machine, and keep a robot that stopped answering noticed within a second
 #: (hri_sim.robots.safety.LOST_AFTER_S).
 CONNECT_TIMEOUT_S, ANSWER_TIMEOUT_S = 0.3, 0.3

@@ -23,9 +23,10 @@ from controllers.gaze import direction_of, pan_tilt_of
 LOST_AFTER_S = 0.6
 
 #: The fastest the head's target may move (deg/s). The Reachy Mini simulator's head,
-#: given a 20 deg step at once, turns at about 60 deg/s at its fastest
-#: (``hri-sim bench robot``); the limit leaves it that speed and stops a target from
-#: jumping on a real head (a step straight to the limits).
+#: given a 20 deg step at once, is within 5 deg of it 0.44 s later (median, ``hri-sim
+#: bench robot``, docs/robots.md), under 40 deg/s on average; the limit, three times
+#: that, costs the head little (0.52 s streamed) and stops a target from jumping on a
+#: real head (a step straight to the limits).
 MAX_SPEED_DEG_S = 120.0
 
 

@@ -21,9 +21,11 @@ from __future__ import annotations
 
 import numpy as np
 
-#: The head's settling time (s) stated in docs/robots.md: the Reachy Mini simulator's
-#: head gets within 5 % of a 20 deg gaze change in 0.8-1.1 s, about three control
-#: steps (``hri-sim bench robot``).
+#: The head's settling time (s) stated in docs/robots.md, about three control steps:
+#: the Reachy Mini simulator's head, streamed a 20 deg gaze change as the bridge does,
+#: was within the 5 deg eye-contact tolerance of it 0.52 s after the command (median,
+#: 0.69 s at most, 10 changes, ``hri-sim bench robot`` on a loaded 2-core machine);
+#: within 5 % of the change took longer, 1.8 s (median), there.
 SETTLE_S = 1.1
 
 
