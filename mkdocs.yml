@@ -72,6 +72,7 @@ nav:
   - Environments: environments.md
   - Speed: speed.md
   - "Scenario I: the assistive robot": assist.md
+  - From simulation to a real head: robots.md
   - Output folders, faults and stops: outputs.md
   - Architecture: architecture.md
   - API reference: reference.md

@@ -52,7 +52,7 @@ FENCE = re.compile(r"^ {0,3}(`{3,}|~{3,})\s*([\w+-]*)")
 NOT_RUN = re.compile(r"^<!--\s*not run:(.*?)-->\s*$")
 #: The hri-sim subcommands at least one run block exercises.
 FAMILIES = {"session", "study", "inspect", "replay", "fit-participants", "validate", "mpc",
-            "assist", "bench"}
+            "assist", "bench", "robot"}
 #: The 2016 logs' 12 regular logs, as the pages select them.
 REGULAR = "$(ls 2016-*.txt | grep -v -e 12-53-44 -e 18-44-59)"
 
@@ -235,6 +235,11 @@ def _assist_and_its_benchmark(box, run, block):
     assert len(re.findall(r"^case [ab], (paper|original-code) +median", run.stdout, re.M)) == 4, run.stdout
 
 
+def _the_robot_refusal_is_the_line_shown(box, run, block):
+    assert run.stderr.strip() == block.text.strip().splitlines()[-1]
+    assert not (box.root / "logs/robot-nobody").exists()
+
+
 def _the_frame_is_the_size_shown(box, run, block):
     shown = re.search(r"# (\d+) x (\d+) x (\d+)", block.text).groups()
     assert run.stdout.strip().splitlines()[-1] == "(%s, %s, %s)" % shown
@@ -296,6 +301,8 @@ RUNS = (
                   "--case b --preset original-code --seconds 2 --out logs/assist-b"),
                  ("bench assist        # 30 s runs", "bench assist --seconds 1  # 30 s runs")),
         check=_assist_and_its_benchmark),
+    Run("docs/robots.md", "hri-sim robot --url http://127.0.0.1:9 --seconds 5 --out logs/robot-nobody",
+        output_lines=1, exit_code=2, check=_the_robot_refusal_is_the_line_shown),
     Run("docs/environments.md", "import gymnasium", then="print(frame.shape)\n",
         check=_the_frame_is_the_size_shown),
 )
@@ -308,7 +315,7 @@ MODULES = {(run.page, first) for run in RUNS for first, _ in run.modules}
 MIN_RUNS = {"docs/getting-started.md": 1, "docs/sessions.md": 1, "docs/perception.md": 1,
             "docs/recordings.md": 1, "docs/studies.md": 1, "docs/policies.md": 4,
             "docs/model.md": 1, "docs/logs.md": 1, "docs/participants.md": 2,
-            "docs/assist.md": 1, "docs/environments.md": 1}
+            "docs/assist.md": 1, "docs/environments.md": 1, "docs/robots.md": 1}
 
 
 def _run_for(block: Block, runs=RUNS) -> Run | None:
