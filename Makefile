@@ -42,7 +42,8 @@ REACHY_DEBS := libgirepository1.0-dev libcairo2-dev pkg-config gir1.2-gstreamer-
 	python3-gi gir1.2-gst-plugins-base-1.0
 
 $(REACHY_STAMP):
-	@if command -v dpkg-query >/dev/null && ! dpkg-query -W $(REACHY_DEBS) >/dev/null 2>&1; then \
+	@if command -v dpkg-query >/dev/null && [ "$$(dpkg-query -W -f='$${Status}\n' $(REACHY_DEBS) \
+			2>/dev/null | grep -c 'install ok installed')" != $(words $(REACHY_DEBS)) ]; then \
 		apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
 			--no-install-recommends $(REACHY_DEBS); fi
 	$(PYTHON) -m venv $(REACHY_VENV)
