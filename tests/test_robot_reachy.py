@@ -71,11 +71,22 @@ class Daemon:
     def count(self, text: str) -> int:
         return sum(1 for line in self.lines if line is not None and text in line)
 
-    def wait_for(self, text: str, count: int = 1) -> None:
+    def wait_for(self, text: str, count: int = 1, client: subprocess.Popen | None = None) -> None:
+        """Until ``count`` lines contain ``text``; fails if the daemon exits first, or the
+        ``client`` process does (its exit wakes the wait: a thread waits on it)."""
+        if client is not None:
+            threading.Thread(target=self._notify_on_exit, args=(client,), daemon=True).start()
         with self._changed:
             while self.count(text) < count:
                 assert None not in self.lines, f"the daemon exited:\n{''.join(self.lines[:-1])}"
+                assert client is None or client.poll() is None, \
+                    f"hri-sim exited first ({client.returncode})"
                 self._changed.wait()
+
+    def _notify_on_exit(self, proc: subprocess.Popen) -> None:
+        proc.wait()
+        with self._changed:
+            self._changed.notify_all()
 
     def stop(self) -> None:
         if self.proc.poll() is None:
@@ -137,7 +148,7 @@ def test_the_robot_killed_mid_session_ends_it_with_what_it_has(daemon, tmp_path)
     out = tmp_path / "robot"
     proc = start("robot", "--url", URL, "--seconds", "60", "--out", str(out), "--json")
     try:
-        daemon.wait_for('"POST /api/move/set_target', 60)
+        daemon.wait_for('"POST /api/move/set_target', 60, client=proc)
         os.killpg(daemon.proc.pid, signal.SIGKILL)
         _, err = proc.communicate(timeout=300)        # a guard against a hang
     finally:
@@ -153,4 +164,6 @@ def test_the_robot_killed_mid_session_ends_it_with_what_it_has(daemon, tmp_path)
     assert "stopped answering" in summary["ended_early"]
     assert summary["robot_lost_after_s"] <= 1.0
     assert 0 < summary["robot_samples"] < 900
-    assert summary["robot_samples"] % 5 == 0          # completed steps only
+    assert summary["robot_unanswered_calls"] >= 1     # the calls before it was given up
+    steps = read_recording(out / "robot.rrd").series["robot/head/measured_yaw"].steps
+    assert len(steps) == summary["robot_samples"]     # of the steps completed
