@@ -19,7 +19,7 @@ TUNING_LOG = LOG_DIR / "2016-10-2_18-44-59.txt"     # other settings, last line 
 REGULAR_LOGS = sorted(p for p in LOG_DIR.glob("*.txt") if p not in (HEADER_ONLY_LOG, TUNING_LOG))
 
 #: The tests against the real Reachy Mini daemon need it installed in its own
-#: environment and a network namespace of their own: `make test-robot` (called by
+#: environment and a network namespace of their own: `make test-robot` (opt-in in
 #: .ci/run) sets that up and names the daemon in HRI_SIM_REACHY_DAEMON; elsewhere the
 #: file is not collected (never collected and skipped: with the variable, all of it runs).
 collect_ignore = [] if os.environ.get("HRI_SIM_REACHY_DAEMON") else ["test_robot_reachy.py"]
