@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import math
 import warnings
+from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 from scipy import stats
@@ -83,19 +85,100 @@ def compare(a, b) -> dict:
         # Tiny or constant samples (a 2-participant pilot, a statistic that is 0 for
         # everyone) make scipy warn; the undefined results are reported as null.
         warnings.simplefilter("ignore", RuntimeWarning)
-        welch = stats.ttest_ind(a, b, equal_var=False)
-        mwu = stats.mannwhitneyu(a, b, alternative="two-sided")
-        dof = a.size + b.size - 2
-        pooled = math.sqrt(((a.size - 1) * a.var(ddof=1) + (b.size - 1) * b.var(ddof=1)) / dof) \
-            if dof > 0 else math.nan
+        welch = welch_test(a, b)
+        mwu = mann_whitney_test(a, b)
         ci = welch.confidence_interval(0.95) if min(a.size, b.size) > 1 else None
-    d = float((a.mean() - b.mean()) / pooled) if pooled > 0 else math.nan
+    d = float(cohens_d(a, b))
+    dof = a.size + b.size - 2
     return {"difference": float(a.mean() - b.mean()),
             "difference_ci95": [_finite(ci.low), _finite(ci.high)] if ci else [None, None],
             "welch_t": _finite(welch.statistic), "welch_df": _finite(getattr(welch, "df", math.nan)),
             "welch_p": _finite(welch.pvalue),
             "mann_whitney_u": _finite(mwu.statistic), "mann_whitney_p": _finite(mwu.pvalue),
             "cohens_d": _finite(d), "hedges_g": _finite(d * hedges_correction(dof))}
+
+
+# -- The tests themselves, vectorised ---------------------------------------------------
+# Each takes two arrays whose last axis is the participants, with any leading axes (the
+# replicate studies of `hri-sim power`), and returns scipy's result: a study's summary
+# and a power analysis apply the very same test (tests/test_study_statistics.py checks
+# that a row of a stack gets the p value the row gets alone).
+
+def welch_test(a, b):
+    """Welch's unequal-variance t-test of a against b, two-sided (scipy.stats.ttest_ind)."""
+    return stats.ttest_ind(a, b, equal_var=False, axis=-1)
+
+
+def mann_whitney_test(a, b):
+    """The Mann-Whitney U test of a against b, two-sided (scipy's method "auto": exact
+    for small samples without ties, else the normal approximation with tie correction)."""
+    return stats.mannwhitneyu(a, b, alternative="two-sided", axis=-1)
+
+
+def paired_t_test(a, b):
+    """The paired t-test of a against b, two-sided (scipy.stats.ttest_rel)."""
+    return stats.ttest_rel(a, b, axis=-1)
+
+
+def wilcoxon_test(a, b):
+    """The Wilcoxon signed-rank test of a against b, two-sided (scipy.stats.wilcoxon:
+    exact for small samples, zero differences dropped as scipy does by default)."""
+    return stats.wilcoxon(a, b, axis=-1)
+
+
+def cohens_d(a, b) -> np.ndarray:
+    """Cohen's d of a against b along the last axis: the difference of the means over
+    the pooled SD (n - 1); NaN where the pooled SD is 0 or undefined."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    dof = a.shape[-1] + b.shape[-1] - 2
+    with warnings.catch_warnings(), np.errstate(all="ignore"):
+        warnings.simplefilter("ignore", RuntimeWarning)
+        spread = (a.shape[-1] - 1) * a.var(axis=-1, ddof=1) + (b.shape[-1] - 1) * b.var(axis=-1, ddof=1)
+        pooled = np.sqrt(spread / dof) if dof > 0 else np.full(np.shape(spread), math.nan)
+        d = (a.mean(axis=-1) - b.mean(axis=-1)) / pooled
+    return np.where(pooled > 0, d, math.nan)
+
+
+def cohens_dz(a, b) -> np.ndarray:
+    """The paired effect size d_z = mean(a - b) / SD(a - b) along the last axis; NaN
+    where the SD is 0 or undefined (fewer than two pairs)."""
+    diff = np.asarray(a, dtype=float) - np.asarray(b, dtype=float)
+    with warnings.catch_warnings(), np.errstate(all="ignore"):
+        warnings.simplefilter("ignore", RuntimeWarning)
+        sd = diff.std(axis=-1, ddof=1) if diff.shape[-1] > 1 else \
+            np.full(diff.shape[:-1], math.nan)
+        d_z = diff.mean(axis=-1) / sd
+    return np.where(sd > 0, d_z, math.nan)
+
+
+@dataclass(frozen=True)
+class ArmTest:
+    """A test of the difference between two arms of a study, as `hri-sim power` names it."""
+
+    name: str
+    design: str         # "between": independent groups; "within": paired by participant
+    description: str
+    test: Callable      # (a, b) -> scipy's result, vectorised along the last axis
+
+    def p_values(self, a, b) -> np.ndarray:
+        """The two-sided p value of each row of a against the same row of b (NaN where
+        the test is undefined: constant or too few values)."""
+        with warnings.catch_warnings(), np.errstate(all="ignore"):
+            warnings.simplefilter("ignore", RuntimeWarning)
+            warnings.simplefilter("ignore", UserWarning)
+            try:
+                return np.asarray(self.test(a, b).pvalue, dtype=float)
+            except ValueError:
+                return np.full(np.shape(a)[:-1], math.nan)
+
+
+#: The two-arm tests a study applies (compare, compare_paired), by name.
+ARM_TESTS: dict[str, ArmTest] = {t.name: t for t in (
+    ArmTest("welch", "between", "Welch's t-test (unequal variances), two-sided", welch_test),
+    ArmTest("mann-whitney", "between", "the Mann-Whitney U test, two-sided", mann_whitney_test),
+    ArmTest("paired-t", "within", "the paired t-test, two-sided", paired_t_test),
+    ArmTest("wilcoxon", "within", "the Wilcoxon signed-rank test, two-sided", wilcoxon_test),
+)}
 
 
 def hedges_correction(dof: int) -> float:
@@ -186,14 +269,13 @@ def compare_paired(a, b) -> dict:
         # Identical policies (every difference 0) or a pilot of two: undefined, null.
         warnings.simplefilter("ignore", RuntimeWarning)
         warnings.simplefilter("ignore", UserWarning)
-        t = stats.ttest_rel(a, b)
+        t = paired_t_test(a, b)
         try:
-            w = stats.wilcoxon(a, b)
+            w = wilcoxon_test(a, b)
             w_stat, w_p = w.statistic, w.pvalue
         except ValueError:
             w_stat = w_p = math.nan
-        sd = diff.std(ddof=1) if diff.size > 1 else math.nan
-    d_z = float(diff.mean() / sd) if sd > 0 else math.nan
+    d_z = float(cohens_dz(a, b))
     return {"n": int(diff.size), "difference": float(diff.mean()),
             "difference_ci95": describe(diff)["ci95"],
             "wilcoxon_w": _finite(w_stat), "wilcoxon_p": _finite(w_p),

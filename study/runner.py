@@ -264,28 +264,9 @@ def run_study(design: StudyDesign, out: Path, workers: int | None = None, engine
 
     jobs = [(asdict(p), design.kinematic, (), recordings.get((p.id, arm)),
              design.session_options(*arm), *arm, tuple(live), realtime) for p, arm in todo]
-    if jobs:
-        if engine == "ray":
-            _run_on_ray(jobs, finished)
-        elif (workers or 1) == 1:
-            for job in jobs:
-                finished(run_participant(*job))
-        else:
-            from hri_sim.infra.lifecycle import init_worker, run_task, stop_pool
-            if not design.kinematic and not live:
-                _preload_physics()
-            with ProcessPoolExecutor(max_workers=workers, initializer=init_worker,
-                                     initargs=(os.getpid(),),
-                                     mp_context=_worker_context(live)) as pool:
-                futures = [pool.submit(run_task, run_participant, *job) for job in jobs]
-                try:
-                    for future in as_completed(futures):
-                        finished(future.result())
-                except BaseException:
-                    # Keep what finished (already written); start nothing more, and stop
-                    # the running sessions now (each drops its partial recording).
-                    stop_pool(pool)
-                    raise
+    run_jobs(run_participant, jobs, finished, engine=engine, workers=workers or 1,
+             preload=_preload_physics if not design.kinematic and not live else None,
+             context=_worker_context(live))
     bar.close()
     return [rows[p.id, arm] for p in people for arm in arms]
 
@@ -308,7 +289,46 @@ def _preload_physics() -> None:
     World()
 
 
-def _run_on_ray(jobs: list[tuple], finished) -> None:
+def run_jobs(function, jobs: list[tuple], finished, engine: str = "local", workers: int = 1,
+             preload=None, context=None) -> None:
+    """``function(*job)`` for every job, each result given to ``finished`` as it comes (in
+    the order they finish): in this process (one worker), on local worker processes, or
+    on a Ray cluster. The one place a run's jobs meet an engine (a study's sessions, a
+    power analysis's pools and replicate studies), so that another engine is added here.
+
+    preload: called once before local workers are forked (what they should inherit);
+    context: the local workers' multiprocessing context (default: forked). A failure or
+    an interrupt stops the running jobs; what finished before has been given to
+    ``finished``."""
+    if engine not in ENGINES:
+        raise InvalidInput(f"engine: expected one of {', '.join(ENGINES)}, got {engine!r}")
+    if not jobs:
+        return
+    if engine == "ray":
+        _run_on_ray(function, jobs, finished)
+    elif workers == 1:
+        for job in jobs:
+            finished(function(*job))
+    else:
+        import multiprocessing as mp
+        from hri_sim.infra.lifecycle import init_worker, run_task, stop_pool
+        if preload is not None:
+            preload()
+        with ProcessPoolExecutor(max_workers=min(workers, len(jobs)), initializer=init_worker,
+                                 initargs=(os.getpid(),),
+                                 mp_context=context or mp.get_context("fork")) as pool:
+            futures = [pool.submit(run_task, function, *job) for job in jobs]
+            try:
+                for future in as_completed(futures):
+                    finished(future.result())
+            except BaseException:
+                # Keep what finished (already given to finished); start nothing more,
+                # and stop the running jobs now (each cleans up after itself).
+                stop_pool(pool)
+                raise
+
+
+def _run_on_ray(function, jobs: list[tuple], finished) -> None:
     try:
         import ray
     except ImportError:
@@ -319,7 +339,7 @@ def _run_on_ray(jobs: list[tuple], finished) -> None:
         ray.init(address=os.environ.get("RAY_ADDRESS"), log_to_driver=False,
                  include_dashboard=False, logging_level=logging.WARNING)
     try:
-        remote = ray.remote(run_participant)
+        remote = ray.remote(function)
         pending = [remote.remote(*job) for job in jobs]
         while pending:
             ready, pending = ray.wait(pending, num_returns=1)

@@ -157,3 +157,40 @@ def test_measures_that_differ_in_one_row_are_both_in_the_family():
     rows[-1]["robot_eye_contact_realised"] -= 0.01          # one session's lids closed a step
     between = analyse(rows, ("connection", "awkward"))["between"]
     assert between["merged"] == {} and between["family"] == list(MEASURES)
+
+
+def _stacks():
+    """Replicate studies as `hri-sim power` stacks them: continuous, tied, constant and
+    separated samples, 9 participants each."""
+    rng = np.random.default_rng(11)
+    a, b = rng.normal(size=(6, 9)), rng.normal(0.5, 1.3, (6, 9))
+    a[1], b[1] = np.round(a[1]), np.round(b[1])           # ties
+    a[2] = b[2] = 0.25                                    # constant and equal
+    a[3], b[3] = np.ones(9), np.zeros(9)                  # always against never
+    b[4] = a[4]                                           # identical pairs
+    a[5, :4] = b[5, :4]                                   # some zero differences
+    return a, b
+
+
+@pytest.mark.parametrize("name", ["welch", "mann-whitney", "paired-t", "wilcoxon"])
+def test_a_stack_of_studies_gets_each_studys_own_p_value(name):
+    """`hri-sim power` tests many replicate studies in one call: each row's p is the one
+    that row gets alone, as compare and compare_paired see it."""
+    from study.analysis import ARM_TESTS, compare_paired
+    a, b = _stacks()
+    stacked = ARM_TESTS[name].p_values(a, b)
+    key = {"welch": "welch_p", "mann-whitney": "mann_whitney_p", "paired-t": "paired_t_p",
+           "wilcoxon": "wilcoxon_p"}[name]
+    for row, p in enumerate(stacked):
+        alone = (compare if ARM_TESTS[name].design == "between" else compare_paired)(a[row], b[row])
+        assert (alone[key] is None and math.isnan(p)) or alone[key] == p, (row, alone[key], p)
+
+
+def test_the_stacked_effect_sizes_are_the_comparisons():
+    from study.analysis import cohens_d, cohens_dz, compare_paired
+    a, b = _stacks()
+    d, d_z = cohens_d(a, b), cohens_dz(a, b)
+    for row in range(a.shape[0]):
+        for value, expected in ((d[row], compare(a[row], b[row])["cohens_d"]),
+                                (d_z[row], compare_paired(a[row], b[row])["cohens_dz"])):
+            assert (expected is None and math.isnan(value)) or value == expected

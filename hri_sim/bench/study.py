@@ -6,14 +6,13 @@ on a shared machine varies far less with the other work running than the wall.
 
 from __future__ import annotations
 
-import resource
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
-from hri_sim.bench.machine import describe_machine
+from hri_sim.bench.machine import cpu_seconds, describe_machine
 
 
 def run(participants: int = 48, kinematic: bool = False, workers: int | None = None,
@@ -30,12 +29,12 @@ def run(participants: int = 48, kinematic: bool = False, workers: int | None = N
         f"{'kinematic' if kinematic else 'physics'}, {workers} local workers, no recordings")
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
-        c0 = _cpu_s()
+        c0 = cpu_seconds()
         folder = prepare_output(Path(tmp) / "study", design, overwrite=False)
         rows = run_study(design, folder, workers=workers, progress=False)
         write_outputs(design, rows, folder)
         wall = time.perf_counter() - t0
-        cpu = _cpu_s() - c0
+        cpu = cpu_seconds() - c0
     sessions = np.array([r["wall_s"] for r in rows])
     simulated = sum(r["seconds"] for r in rows)
     out(f"wall: {wall:.1f} s for {simulated:.0f} s simulated; per session median "
@@ -43,9 +42,3 @@ def run(participants: int = 48, kinematic: bool = False, workers: int | None = N
     out(f"CPU: {cpu:.1f} s (this process and its workers; {cpu / workers:.1f} s a worker)")
     return {"wall_s": wall, "session_median_s": float(np.median(sessions)), "cpu_s": cpu}
 
-
-def _cpu_s() -> float:
-    """CPU seconds of this process and of its finished child processes."""
-    own = resource.getrusage(resource.RUSAGE_SELF)
-    children = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime

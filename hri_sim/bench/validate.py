@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import resource
 import time
 from pathlib import Path
 
 import numpy as np
 
-from hri_sim.bench.machine import describe_machine
+from hri_sim.bench.machine import cpu_seconds, describe_machine
 
 LOG_DIR = Path(__file__).resolve().parents[2] / "tests" / "fixtures" / "mpc_hri_2016"
 #: The header-only log and the short tuning run with other settings are not regular.
@@ -26,12 +25,12 @@ def run(sessions: int = 200, runs: int = 3, workers: int | None = None, out=prin
         f"({2 * len(paths) * sessions} sessions), {workers} workers, {runs} runs")
     walls, cpus = [], []
     for _ in range(runs):
-        t0, c0 = time.perf_counter(), _cpu_s()
+        t0, c0 = time.perf_counter(), cpu_seconds()
         logs, _ = read_logs(paths, warn=lambda m: None)
         result = validate_logs(logs, sessions, seed=0, workers=workers)
         validation_figure(result["logs"], result["simulated"], sessions)
         walls.append(time.perf_counter() - t0)
-        cpus.append(_cpu_s() - c0)
+        cpus.append(cpu_seconds() - c0)
     median, cpu = float(np.median(walls)), float(np.median(cpus))
     out(f"wall: median {median:.1f} s (runs {', '.join(f'{w:.1f}' for w in walls)}); "
         f"{1e3 * median / (2 * len(paths) * sessions):.2f} ms a session")
@@ -41,8 +40,3 @@ def run(sessions: int = 200, runs: int = 3, workers: int | None = None, out=prin
         f"({1e3 * cpu / (2 * len(paths) * sessions):.2f} ms a session)")
     return {"wall_s": median, "cpu_s": cpu}
 
-
-def _cpu_s() -> float:
-    """User and system CPU of this process and its finished child processes."""
-    own, children = (resource.getrusage(w) for w in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN))
-    return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime

@@ -18,6 +18,7 @@ from pathlib import Path
 from controllers.eye_contact.model import GOALS
 from hri_sim.perception.base import PERCEPTIONS
 from hri_sim.perception.camera import PERCEPTION_CAMERAS
+from study.runner import ENGINES
 
 #: The largest seed taken: NumPy's SeedSequence takes any non-negative integer; a
 #: seed is kept exactly (recorded as text where a format's integers are 64-bit).
@@ -165,6 +166,22 @@ def _flags() -> dict[str, tuple[tuple[str, ...], dict]]:
         "wizard-error": (("--wizard-error",), dict(
             type=float, default=0.05, metavar="P",
             help="the wizard's chance of a wrong report per step (default: %(default)s)")),
+        # many sessions (study, power)
+        "conditions": (("--conditions",), dict(default="connection,awkward",
+                                               help="comma-separated goals (default: "
+                                                    "%(default)s)")),
+        "seconds-range": (("--seconds",), dict(type=seconds_range, default=(60.0, 90.0),
+                                               metavar="LOW-HIGH",
+                                               help="session length, uniform in the range "
+                                                    "(default: 60-90)")),
+        "population": (("--population",), dict(
+            default="paper", metavar="paper|FILE",
+            help="where the participants' gaze rates come from: the paper's symmetric "
+                 "log-normal, or a population.json from fit-participants (default: "
+                 "%(default)s)")),
+        "engine": (("--engine",), dict(choices=ENGINES, default="local",
+                                       help="local processes, or a Ray cluster at RAY_ADDRESS "
+                                            "(default: %(default)s)")),
         # outputs
         "out": (("--out",), dict(type=Path, default=None, help="output folder")),
         "overwrite": (("--overwrite",), dict(action="store_true",

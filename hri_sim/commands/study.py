@@ -30,7 +30,6 @@ from study.gather import gather_recordings
 from study.outputs import write_outputs
 from study.population import load_population
 from study.runner import (
-    ENGINES,
     RECORD_CHOICES,
     default_workers,
     finished_sessions_problem,
@@ -45,14 +44,8 @@ def add_parser(sub) -> None:
     p = command_parser(sub, "study", __doc__)
     p.add_argument("--participants", type=flags.int_in(2, 1_000_000), default=48,
                    help="balanced over the conditions (default: %(default)s)")
-    p.add_argument("--conditions", default="connection,awkward",
-                   help="comma-separated goals (default: %(default)s)")
-    p.add_argument("--seconds", type=flags.seconds_range, default=(60.0, 90.0),
-                   metavar="LOW-HIGH", help="session length, uniform in the range (default: "
-                                            "60-90)")
-    flags.add(p, "seed", "workers", seed={"help": "the study's one seed (default: %(default)s)"})
-    p.add_argument("--engine", choices=ENGINES, default="local",
-                   help="local processes, or a Ray cluster at RAY_ADDRESS (default: %(default)s)")
+    flags.add(p, "conditions", "seconds-range", "seed", "workers", "engine",
+              seed={"help": "the study's one seed (default: %(default)s)"})
     # The session options a researcher varies, the same for every participant (the
     # flags of `hri-sim session`).
     flags.add(p, "kinematic", "scene", "perception", "wizard-delay-steps", "wizard-error",
@@ -74,9 +67,7 @@ def add_parser(sub) -> None:
     p.add_argument("--record", choices=RECORD_CHOICES, default="none",
                    help="session recordings in DIR/recordings: none, the first participant of "
                         "each condition, or all (default: %(default)s)")
-    p.add_argument("--population", default="paper", metavar="paper|FILE",
-                   help="where the participants' gaze rates come from: the paper's symmetric "
-                        "log-normal, or a population.json from fit-participants (default: %(default)s)")
+    flags.add(p, "population")
     flags.add(p, "out", "overwrite", "json",
               out={"help": "output folder (default: logs/study-SEED)"},
               overwrite={"help": "replace the results of a different study in --out"},
