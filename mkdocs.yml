@@ -64,6 +64,7 @@ nav:
   - Camera perception: perception.md
   - Recordings: recordings.md
   - A simulated study: studies.md
+  - Planning a study (power): power.md
   - Gaze policies: policies.md
   - The original logs: logs.md
   - Participants fitted to the logs: participants.md

@@ -189,6 +189,15 @@ def _a_study(out: str, rows: int, files: tuple[str, ...]):
     return check
 
 
+def _a_power_analysis(out: str, sizes: tuple[int, ...]):
+    def check(box, run, block):
+        for name in ("power.json", "power.png", "power.svg", "report.md"):
+            assert (box.root / out / name).is_file(), name
+        document = json.loads((box.root / out / "power.json").read_text())
+        assert [s["n"] for s in document["sizes"]] == list(sizes)
+    return check
+
+
 def _replay_reproduces_every_decision(box, run, block):
     page = (REPO / block.page).read_text()
     assert "reproduce **all 6,137 decisions of the\n12 regular logs**" in page
@@ -263,6 +272,11 @@ RUNS = (
         "--seed 0 --out logs/study-0",
         shorten=(("--participants 48", "--participants 4"), ("--seconds 60-90", "--seconds 2-3")),
         check=_a_study("logs/study-0", 4, ("summary.json", "gaze.png", "report.md"))),
+    Run("docs/power.md",
+        ".venv/bin/hri-sim power --compare mpc --conditions connection,awkward --design between \\",
+        shorten=(("--n 8,12,16,24,32,48,64,96", "--n 4,8"), ("--replicates 1000", "--replicates 20"),
+                 ("--kinematic", "--kinematic --seconds 10-15")),
+        check=_a_power_analysis("logs/power-0", (4, 8))),
     Run("docs/policies.md", ".venv/bin/hri-sim session --kinematic --policy aversion --goal connection",
         check=_a_session("logs/session-connection-0", policy="aversion", kinematic=True)),
     Run("docs/policies.md", "PYTHONPATH=. .venv/bin/hri-sim session --kinematic --policy my_policy:make",
@@ -306,7 +320,7 @@ MODULES = {(run.page, first) for run in RUNS for first, _ in run.modules}
 
 #: Pages with commands, and how many of their blocks at least are run.
 MIN_RUNS = {"docs/getting-started.md": 1, "docs/sessions.md": 1, "docs/perception.md": 1,
-            "docs/recordings.md": 1, "docs/studies.md": 1, "docs/policies.md": 4,
+            "docs/recordings.md": 1, "docs/studies.md": 1, "docs/power.md": 1, "docs/policies.md": 4,
             "docs/model.md": 1, "docs/logs.md": 1, "docs/participants.md": 2,
             "docs/assist.md": 1, "docs/environments.md": 1}
 

@@ -30,6 +30,8 @@ COMMANDS: dict[str, Command] = {c.name: c for c in (
     Command("inspect", "recompute a recording's statistics from the file",
             "hri_sim.commands.inspect"),
     Command("study", "run a simulated participant study", "hri_sim.commands.study"),
+    Command("power", "plan a study's size: power against N, by simulation",
+            "hri_sim.commands.power"),
     Command("assist", "Scenario I: the assistive robot's MPC and its world",
             "hri_sim.commands.assist"),
     Command("bench", "benchmarks", "hri_sim.commands.bench"),

@@ -42,6 +42,15 @@ def _bench_study(args) -> int:
     return 0
 
 
+def _bench_power(args) -> int:
+    from hri_sim.bench import power
+    from study.power_plan import parse_sizes
+    power.run(physics=args.physics, engine=args.engine, workers=args.workers,
+              replicates=args.replicates, sizes=parse_sizes(args.n), pool=args.pool,
+              seconds=args.seconds)
+    return 0
+
+
 def _bench_assist(args) -> int:
     from hri_sim.bench import assist
     assist.run(seconds=args.seconds, time_limit_s=args.time_limit, objective=args.objective)
@@ -100,6 +109,19 @@ def add_parser(sub) -> None:
     st.add_argument("--policies", default="mpc", metavar="P1,P2,...",
                     help="gaze policies, paired within every participant (default: %(default)s)")
     st.set_defaults(run=_bench_study)
+
+    pw = targets.add_parser("power", help="wall and CPU time of a power analysis of the paper's "
+                                          "design")
+    pw.add_argument("--physics", action="store_true",
+                    help="physics sessions (give a small --pool) instead of kinematic")
+    pw.add_argument("--n", default="8,12,16,24,32,48,64,96", metavar="N1,N2,...",
+                    help="study sizes per arm (default: %(default)s)")
+    pw.add_argument("--replicates", type=flags.int_in(10, 1_000_000), default=1000,
+                    help="replicate studies per N (default: %(default)s)")
+    pw.add_argument("--pool", type=int, default=None, metavar="SESSIONS",
+                    help="sessions per arm (default: the analysis's, 100 x the largest N)")
+    flags.add(pw, "seconds-range", "workers", "engine")
+    pw.set_defaults(run=_bench_power)
 
     a = targets.add_parser("assist", help="assistive-robot MPC solve times, both cases and presets")
     a.add_argument("--seconds", type=flags.positive_float, default=30.0,

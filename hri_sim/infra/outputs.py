@@ -9,7 +9,7 @@ into a staging folder beside ``DIR`` and swaps it into place with one atomic
 exchange of the two names (Linux ``renameat2(RENAME_EXCHANGE)``): whatever moment
 the run is killed at, ``DIR`` holds the previous run's whole set or the new whole
 set, never a mix, and the old set (recordings included) is removed after the
-swap. A resumable run (``study``) claims the folder once (a fresh folder is
+swap. A resumable run (``study``, ``power``) claims the folder once (a fresh folder is
 swapped in the same way when it replaces another run's results) and then adds
 files to it, each written atomically (hri_sim.infra.atomic).
 
@@ -54,6 +54,8 @@ OUTPUTS = {
     "study": frozenset({"participants", "participants.csv", "summary.json", "gaze.png",
                         "gaze.svg", "policies.png", "policies.svg", "report.md",
                         "recordings", "study.json"}),
+    "power": frozenset({"pool", "replicates", "power.json", "power.png", "power.svg",
+                        "report.md"}),
 }
 _RENAME_EXCHANGE = 2          # linux/fs.h
 _AT_FDCWD = -100
