@@ -213,3 +213,23 @@ def test_the_plan_is_the_whole_result_same_plan_same_fingerprint():
     assert plan.fingerprint() == PowerPlan(arms=parse_arms("mpc", "connection,awkward"),
                                            kinematic=True, seed=1).fingerprint()
     assert plan.fingerprint() != replace(plan, seed=2).fingerprint()
+
+
+@pytest.mark.parametrize("test, compare", [("wilcoxon", "mpc,aversion"),
+                                           ("mixed", "mpc,aversion,never")])
+def test_a_test_run_in_chunks_on_the_workers_gives_the_same_result_as_on_one(tmp_path, test,
+                                                                            compare):
+    """Wilcoxon and the mixed model run their replicate studies in chunks spread over the
+    workers (CHUNK a job): the result is that of one worker, and every replicate counts."""
+    args = ["power", "--compare", compare, "--conditions", "connection", "--design", "within",
+            "--test", test, "--n", "4,8", "--replicates", "60", "--pool", "40", "--seed", "2",
+            *SHORT]
+    one = in_process(*args, "--workers", "1", "--out", str(tmp_path / "one"))
+    two = in_process(*args, "--workers", "2", "--out", str(tmp_path / "two"))
+    assert one.returncode == two.returncode == 0, (one.stderr, two.stderr)
+    assert (tmp_path / "one" / "power.json").read_bytes() == \
+        (tmp_path / "two" / "power.json").read_bytes()
+    document = json.loads((tmp_path / "one" / "power.json").read_text())
+    assert [s["replicates"] for s in document["sizes"]] == [60, 60]
+    assert len(list((tmp_path / "one" / "replicates").glob("*.json"))) == 4   # 2 chunks an N
+    assert document["test"]["name"] == test
