@@ -40,7 +40,9 @@
   </worldbody>
 
   <!-- Gaze measurements, sampled every physics step (hri_sim/world.py GAZE_SENSORS):
-       each camera's z axis (it looks along -z) and position, and the eye centres. -->
+       each camera's z axis (it looks along -z) and position, and the eye centres;
+       then the upper lids' and the eyes' tilt angles (LID_SENSORS), from which the
+       person's view of the robot's pupils is judged (open or covered by a lid). -->
   <sensor>
     <framezaxis name="left_eye_zaxis" objtype="camera" objname="left_eye"/>
     <framezaxis name="right_eye_zaxis" objtype="camera" objname="right_eye"/>
@@ -51,6 +53,10 @@
     <framepos name="human_eyes_pos" objtype="site" objname="human_eyes"/>
     <framepos name="left_eye_center_pos" objtype="site" objname="left_eye_center"/>
     <framepos name="right_eye_center_pos" objtype="site" objname="right_eye_center"/>
+    <jointpos name="left_upper_lid_pos" joint="left_upper_lid"/>
+    <jointpos name="right_upper_lid_pos" joint="right_upper_lid"/>
+    <jointpos name="left_eye_tilt_pos" joint="left_eye_tilt"/>
+    <jointpos name="right_eye_tilt_pos" joint="right_eye_tilt"/>
   </sensor>
 
   <keyframe>

@@ -10,12 +10,16 @@ seeded permutation assigns conditions). Each synthetic participant draws:
 - its own session seed.
 
 That is the ``paper`` population; with a fitted one (``population``, see
-study/population.py) each participant draws its look-away and look-back rates
-from it instead (the symmetric paper participant has both equal to its one rate).
+study/population.py) each participant draws its model's parameters from it instead
+(a Markov population: the look-away and look-back rates; the symmetric paper
+participant has both equal to its one rate).
 
 Policies are paired within a participant: every participant meets every listed
-policy with the same traits, session length and seed, hence the same person's
-gaze sequence (the synthetic person does not react to the robot).
+policy with the same traits, session length and seed, hence the same person drawing
+the same random numbers: a Markov person's gaze is the same sequence whatever the
+robot does; a person who reacts to the robot meets each policy with the same numbers
+(common random numbers, hri_sim.participants.responsive), so what differs between
+the policies' sessions comes from the policies.
 
 Everything comes from the one study seed, so the same seed is the same study.
 """
@@ -39,7 +43,8 @@ RATE_LOG_SD = 0.35
 RATE_CLIP = (0.05, 0.8)
 MIN_SECONDS, MAX_SECONDS = 1.0, 86_400.0     # a session of at least three control steps
 SESSION_OPTIONS = ("scene", "wizard_delay_steps", "wizard_error", "eyelids",
-                   "eye_contact_tolerance_deg", "physics_hz", "backend", "perception_camera")
+                   "eye_contact_tolerance_deg", "physics_hz", "backend", "perception_camera",
+                   "robot_gaze_input")
 
 #: One of a participant's paired sessions: (policy, perception).
 Arm = tuple[str, str]
@@ -62,6 +67,7 @@ class StudyDesign:
     physics_hz: int = 600
     backend: str = "exact"
     perception_camera: str = "shoulder"     # the camera of the camera perception
+    robot_gaze_input: str = "commanded"     # the plant's robot gaze: "commanded" or "seen"
     # Paired within each participant (the same seed, so the same person's gaze): every
     # participant's session runs once per policy and perception (``arms``).
     policies: tuple[str, ...] = ("mpc",)
@@ -141,6 +147,11 @@ class StudyDesign:
         fields = {**asdict(self), **self.recorded_options()}
         if self.perceptions == ("truth",) and self.perception_camera == "shoulder":
             del fields["perceptions"], fields["perception_camera"]
+        # Likewise the dimensions of the people who respond, where they are the default's.
+        if fields["robot_gaze_input"] in (None, "commanded"):
+            del fields["robot_gaze_input"]
+        if self.population.model == "markov":
+            del fields["population"]["model"]
         return fields
 
     def fingerprint(self) -> str:
@@ -154,11 +165,13 @@ class Participant:
     id: str
     index: int
     condition: str
-    gaze_switch_rate: float         # the long-run switches per second (the one rate if symmetric)
+    gaze_switch_rate: float | None  # the long-run switches per second (the one rate if symmetric)
     seconds: float
     seed: int
-    look_away_rate: float = 0.2
-    look_back_rate: float = 0.2
+    look_away_rate: float | None = 0.2      # a Markov person's (None: another model's)
+    look_back_rate: float | None = 0.2
+    model: str = "markov"                   # the person's participant model
+    parameters: tuple[tuple[str, float], ...] = ()   # its parameters (not markov's)
 
 
 def participants(design: StudyDesign) -> list[Participant]:
@@ -169,12 +182,18 @@ def participants(design: StudyDesign) -> list[Participant]:
     conditions = np.repeat(np.arange(len(design.conditions)), per_condition)
     conditions = np.random.default_rng(assign_seq).permutation(conditions)
     rng = np.random.default_rng(traits_seq)
+    model, parameters = design.population.model, [()] * design.participants
     if design.population.is_paper:
         rates = np.clip(RATE_MEDIAN * np.exp(RATE_LOG_SD * rng.standard_normal(design.participants)),
                         *RATE_CLIP)
         away = back = rates
-    else:
+    elif model == "markov":
         away, back = design.population.draw(rng, design.participants)
+    else:
+        values = design.population.draw_parameters(rng, design.participants)
+        parameters = [tuple(zip(design.population.parameters, (float(v) for v in row)))
+                      for row in values]
+        away = back = [None] * design.participants
     low, high = design.seconds
     # Rounded to 0.1 s for readable tables, and kept inside the requested range.
     seconds = np.clip(np.round(rng.uniform(low, high, design.participants), 1), low, high)
@@ -182,7 +201,10 @@ def participants(design: StudyDesign) -> list[Participant]:
     width = max(3, len(str(design.participants)))
     return [Participant(id=f"P{i + 1:0{width}d}", index=i,
                         condition=design.conditions[conditions[i]],
-                        gaze_switch_rate=long_run_switch_rate(float(away[i]), float(back[i])),
+                        gaze_switch_rate=None if away[i] is None else
+                        long_run_switch_rate(float(away[i]), float(back[i])),
                         seconds=float(seconds[i]), seed=session_seeds[i],
-                        look_away_rate=float(away[i]), look_back_rate=float(back[i]))
+                        look_away_rate=None if away[i] is None else float(away[i]),
+                        look_back_rate=None if back[i] is None else float(back[i]),
+                        model=model, parameters=parameters[i])
             for i in range(design.participants)]

@@ -95,12 +95,17 @@ def session_config(participant: dict, kinematic: bool,
     arguments)."""
     from hri_sim.participants.markov import HumanTraits
     from hri_sim.session import SessionConfig
+    model = participant.get("model", "markov")
+    if model == "markov":
+        person = dict(human=HumanTraits(look_away_rate=participant["look_away_rate"],
+                                        look_back_rate=participant["look_back_rate"]))
+    else:
+        person = dict(participant=model,
+                      participant_parameters=tuple(tuple(p) for p in participant["parameters"]))
     return SessionConfig(goal=participant["condition"], seconds=participant["seconds"],
                          seed=participant["seed"], kinematic=kinematic,
-                         human=HumanTraits(look_away_rate=participant["look_away_rate"],
-                                           look_back_rate=participant["look_back_rate"]),
                          model_changes=model_changes, policy=policy, perception=perception,
-                         **(session_options or {}))
+                         **person, **(session_options or {}))
 
 
 def recording_name(participant: dict, policy: str, perception: str) -> str:

@@ -1,28 +1,38 @@
-"""A posterior predictive check of the simulation against the 2016 logs.
+"""A posterior predictive check of the simulation against the 2016 logs, for each
+participant model asked.
 
-For each log: its goal is inferred as ``replay`` infers it; ``sessions`` kinematic
-sessions of the log's length are run with the paper's MPC (exact) and a person
-drawn two ways: (a) the log's own fitted chain, and (b) the population fitted
-to the other logs only (leave-one-out). Each simulated person starts as the
-logged one did (u1 of the first row). The log's robot-gaze fraction, staring
-fraction and robot switches per minute are then placed in each simulated
-distribution: percentile (mid-rank), z-score, and whether it lies inside the
-central 95 % (between the 2.5th and 97.5th percentiles).
+For each log: its goal is inferred as ``replay`` infers it; for each model,
+``sessions`` kinematic sessions of the log's length are run with the paper's MPC
+(exact) and a person drawn two ways: (a) the log's own fit of the model, and (b) the
+model's population fitted to the other logs only (leave-one-out). Each simulated
+person starts as the logged one did (u1 of the first row) and, where the model
+reacts, reacts to the simulated robot. The log's statistics are then placed in each
+simulated distribution: percentile (mid-rank), z-score, and whether it lies inside
+the central 95 % (between the 2.5th and 97.5th percentiles). The statistics are the
+robot's (its gaze fraction, its staring fraction, its switches per minute) and the
+person's own (their look fraction, their switches per minute, their mean dwell
+looking and looking away, complete runs only; a session without a complete run of a
+state has no mean dwell there and is left out of that distribution).
 
-Where the model misses, the data are asked why: whether the logged person's
-switching depended on the robot's gaze (a likelihood-ratio test of the chain
-with rates split by the robot's gaze in the step before, against one without),
-and, for the population, how far the person's own rates lie from the other
-logs' (Mahalanobis distance in log-rates, chi-square with 2 degrees of freedom).
+A model explains a log when every one of its statistics lies inside both of the
+model's ranges. Where a model misses, the data are asked why: whether the logged
+person's switching depended on the robot's gaze (the likelihood-ratio test of
+``reactive`` against ``markov``, hri_sim.participants.comparison), and, for the
+population, how far the person's own parameters lie from the other logs'
+(Mahalanobis distance in log-parameters, chi-square with as many degrees of freedom
+as the model has parameters). The models are compared on the same logs by
+hri_sim.participants.comparison (AIC, BIC, held-out log-likelihood).
 
-Seeds: each log's sessions come from the one seed and the log's file name, so a
-log's own-chain sessions do not depend on which other logs are validated.
+Seeds: each log's sessions come from the one seed and the log's file name, the same
+for every model (common random numbers: the models' sessions differ by the model,
+not by the draws), so a log's own sessions do not depend on which other logs or
+models are validated.
 """
 
 from __future__ import annotations
 
 import contextlib
-
+import math
 import zlib
 from dataclasses import dataclass
 from pathlib import Path
@@ -30,12 +40,18 @@ from pathlib import Path
 import numpy as np
 
 from controllers.errors import InvalidInput
-from hri_sim.participants.fitting import DT, HUMAN_GAZE, ChainFit
+from hri_sim.participants.fitting import DT, HUMAN_GAZE, mean_complete_run
 
-STATISTICS = (("robot_gaze", "robot gaze fraction"), ("staring", "staring fraction"),
-              ("switches_per_min", "robot switches/min"))
-VARIANTS = (("own_chain", "own chain"), ("population", "leave-one-out population"))
-ROBOT_GAZE = 0
+ROBOT_STATISTICS = (("robot_gaze", "robot gaze fraction"), ("staring", "staring fraction"),
+                    ("switches_per_min", "robot switches/min"))
+PERSON_STATISTICS = (("human_gaze", "person look fraction"),
+                     ("human_switches_per_min", "person switches/min"),
+                     ("mean_look_s", "person mean look (s)"),
+                     ("mean_away_s", "person mean away (s)"))
+STATISTICS = ROBOT_STATISTICS + PERSON_STATISTICS
+VARIANTS = (("own", "own fit"), ("population", "leave-one-out population"))
+#: Statistics printed as they are (the others are fractions, printed in percent).
+PLAIN = frozenset({"switches_per_min", "human_switches_per_min", "mean_look_s", "mean_away_s"})
 CENTRAL = (2.5, 97.5)
 SIGNIFICANCE = 0.05
 MIN_LOGS = 3        # each log's population needs two others
@@ -43,90 +59,111 @@ MIN_LOGS = 3        # each log's population needs two others
 
 @dataclass(frozen=True)
 class Job:
-    """One log's sessions of one variant: who they are and how long."""
+    """One log's sessions of one model and variant: who they are and how long."""
 
     log: str
+    model: str
     variant: str
     goal: str
     steps: int
-    rates: tuple[tuple[float, float], ...]    # per session: look_away, look_back
+    parameters: tuple[tuple[float, ...], ...]   # per session, in the model's order
     initially_looking: float
     seeds: tuple[int, ...]
 
 
 def simulate(job: Job) -> dict[str, list[float]]:
-    """The three statistics of each of the job's sessions (runs in a worker process)."""
+    """The statistics of each of the job's sessions (runs in a worker process)."""
     from controllers.eye_contact import model_for
-    from hri_sim.participants.markov import HumanTraits
-    from hri_sim.session.kinematic_batch import human_gaze, run_batch
-    traits = [HumanTraits(look_away_rate=a, look_back_rate=b, p_initially_looking=job.initially_looking)
-              for a, b in job.rates]
-    result = run_batch(model_for(job.goal), human_gaze(traits, list(job.seeds), job.steps, DT))
-    return {k: [float(v) for v in values] for k, values in result.statistics().items()}
+    from hri_sim.participants.hazard import MODELS, SwitchHazard
+    from hri_sim.session.kinematic_batch import PeopleBatch, run_batch
+    model = MODELS[job.model]
+    hazards = [SwitchHazard(model, dict(zip(model.parameters, values)), DT)
+               for values in job.parameters]
+    people = PeopleBatch(hazards, [job.initially_looking] * len(hazards), list(job.seeds), job.steps)
+    result = run_batch(model_for(job.goal), people=people)
+    return {k: [float(v) for v in values] for k, values in session_statistics(result.u, DT).items()}
+
+
+def session_statistics(u: np.ndarray, dt: float) -> dict[str, np.ndarray]:
+    """The statistics of sessions' inputs u (S, K, 5) (or one log's, (K, 5)): the robot's,
+    as hri_sim.session.statistics.summarize has them, and the person's (NaN: no complete
+    run of that state)."""
+    from hri_sim.session.kinematic_batch import gaze_statistics
+    u = np.asarray(u)
+    single = u.ndim == 2
+    u = u[None] if single else u
+    out = dict(gaze_statistics(u, dt))
+    human = u[..., HUMAN_GAZE]
+    minutes = u.shape[-2] * dt / 60.0
+    out["human_gaze"] = human.mean(axis=-1)
+    out["human_switches_per_min"] = (human[:, 1:] != human[:, :-1]).sum(axis=-1) / minutes
+    for key, state in (("mean_look_s", 1), ("mean_away_s", 0)):
+        means = [mean_complete_run(h, state, dt) for h in human]
+        out[key] = np.array([math.nan if m is None else m for m in means])
+    return {k: (v[0] if single else v) for k, v in out.items()}
 
 
 def _session_seeds(seq: np.random.SeedSequence, n: int) -> tuple[int, ...]:
     return tuple(int(child.generate_state(1)[0]) for child in seq.spawn(n))
 
 
-def make_jobs(name: str, goal: str, steps: int, own: ChainFit, others, sessions: int,
-              seed: int) -> list[Job]:
-    """The log's two jobs: its own chain, and draws from the population of the others."""
+def make_jobs(name: str, goal: str, steps: int, model: str, own, others, sessions: int,
+              seed: int, initially_looking: float) -> list[Job]:
+    """The log's jobs of one model: its own fit (none if it has none), and draws from the
+    population of the others."""
     own_seq, draw_seq, pop_seq = np.random.SeedSequence([seed, zlib.crc32(name.encode())]).spawn(3)
-    start = float(own.initially_looking)
-    away, back = others.draw(np.random.default_rng(draw_seq), sessions)
-    return [Job(name, "own_chain", goal, steps, ((own.look_away.rate, own.look_back.rate),) * sessions,
-                start, _session_seeds(own_seq, sessions)),
-            Job(name, "population", goal, steps, tuple(zip(away.tolist(), back.tolist())), start,
+    drawn = others.draw_parameters(np.random.default_rng(draw_seq), sessions)
+    jobs = [Job(name, model, "population", goal, steps,
+                tuple(tuple(float(v) for v in row) for row in drawn), initially_looking,
                 _session_seeds(pop_seq, sessions))]
+    if own is not None:
+        values = tuple(float(v) for v in own.values.values())
+        jobs.insert(0, Job(name, model, "own", goal, steps, (values,) * sessions,
+                           initially_looking, _session_seeds(own_seq, sessions)))
+    return jobs
 
 
 def place(observed: float, simulated) -> dict:
-    """Where a logged value lies in a simulated distribution."""
+    """Where a logged value lies in a simulated distribution (its NaNs left out)."""
     sim = np.asarray(simulated, dtype=float)
+    sim = sim[~np.isnan(sim)]
     low, high = np.percentile(sim, CENTRAL)
     mean, sd = float(sim.mean()), float(sim.std(ddof=1))
     percentile = 100.0 * (np.sum(sim < observed) + 0.5 * np.sum(sim == observed)) / sim.size
     z = (observed - mean) / sd if sd > 0 else (0.0 if observed == mean else None)
     return {"observed": float(observed), "mean": mean, "sd": sd, "p2.5": float(low),
             "p97.5": float(high), "percentile": float(percentile),
-            "z": None if z is None else float(z), "inside": bool(low <= observed <= high)}
+            "z": None if z is None else float(z), "inside": bool(low <= observed <= high),
+            "sessions": int(sim.size)}
 
 
 def reaction_test(u: np.ndarray, dt: float = DT) -> dict:
     """Does the person's switching depend on the robot's gaze in the step before?
 
-    Likelihood ratio of the chain whose two rates are split by the robot's gaze
-    (four rates) against the plain chain (two), chi-square with 2 degrees of
-    freedom; also the four rates.
-    """
+    The likelihood-ratio test of the ``reactive`` model (four rates, split by the
+    robot's gaze) against ``markov`` (two), on the exact per-step Bernoulli likelihood,
+    chi-square with 2 degrees of freedom; also the four rates (None, and no test, where
+    a rate has no step at risk)."""
+    from hri_sim.participants.comparison import lr_test
+    from hri_sim.participants.hazard import MARKOV, REACTIVE
+    from hri_sim.participants.likelihood import transitions
+    from hri_sim.participants.model_fit import NotFittable, fit_model
+    data = transitions(u[:, HUMAN_GAZE], u[:, 0], dt, source="log")
+    try:
+        reactive = fit_model(REACTIVE, data)
+        test = lr_test(fit_model(MARKOV, data), reactive)
+    except NotFittable:
+        return {"lr": None, "p": None, "rates": dict.fromkeys(REACTIVE.parameters)}
+    return {"lr": test["lr"], "p": test["p"], "rates": reactive.values}
+
+
+def mahalanobis_p(own, population) -> float:
+    """How unusual a log's parameters are for a fitted population: P(chi2_k >= d^2)."""
     from scipy.stats import chi2
-    human, robot = u[:, HUMAN_GAZE], u[:, ROBOT_GAZE]
-    before, after, robot_before = human[:-1], human[1:], robot[:-1]
-
-    def loglik(count, exposure):
-        return count * np.log(count / exposure) - count if count > 0 else 0.0
-
-    statistic, rates = 0.0, {}
-    for state, name in ((1, "look_away"), (0, "look_back")):
-        at_risk = before == state
-        switched = at_risk & (after != state)
-        whole = loglik(int(switched.sum()), dt * int(at_risk.sum()))
-        split = 0.0
-        for r, label in ((1, "robot_looking"), (0, "robot_away")):
-            n, t = int((switched & (robot_before == r)).sum()), dt * int((at_risk & (robot_before == r)).sum())
-            split += loglik(n, t) if t > 0 else 0.0
-            rates[f"{name}_{label}"] = n / t if t > 0 else None
-        statistic += 2.0 * (split - whole)
-    return {"lr": float(statistic), "p": float(chi2.sf(statistic, 2)), "rates": rates}
-
-
-def mahalanobis_p(fit: ChainFit, population) -> float:
-    """How unusual the log's rates are for a fitted population: P(chi2_2 >= d^2)."""
-    from scipy.stats import chi2
-    delta = np.log([fit.look_away.rate, fit.look_back.rate]) - np.log(population.median_rates)
+    from study.population import population_values
+    delta = np.log(population_values(own)) - np.log(population.median_rates)
     d2 = float(delta @ np.linalg.pinv(np.array(population.log_cov)) @ delta)
-    return float(chi2.sf(d2, 2))
+    return float(chi2.sf(d2, len(delta)))
 
 
 #: The most decimals distinct_decimals gives: a cap (numbers that differ by less than
@@ -156,77 +193,127 @@ def outside_decimals(key: str, placed: list[dict]) -> int:
 
 
 def _fmt(key: str, value: float, decimals: int = 1) -> str:
-    return f"{value:.{decimals}f}" if key == "switches_per_min" else f"{100 * value:.{decimals}f} %"
+    return f"{value:.{decimals}f}" if key in PLAIN else f"{100 * value:.{decimals}f} %"
 
 
 def in_printed_units(key: str, values) -> list[float]:
-    """Values as printed: switches per minute as they are, fractions in percent."""
-    return [float(v) if key == "switches_per_min" else 100.0 * float(v) for v in values]
+    """Values as printed: switches per minute and dwells as they are, fractions in percent."""
+    return [float(v) if key in PLAIN else 100.0 * float(v) for v in values]
 
 
-def verdict(entries: list[dict], sessions: int) -> list[str]:
+def variant_label(model: str, variant: str) -> str:
+    return f"{model} {dict(VARIANTS)[variant]}"
+
+
+def _placed(entry: dict, model: str) -> list[tuple[str, str, str, dict]]:
+    """(statistic, its name, variant, placement) of a log under a model, variants it has."""
+    stats = entry["models"][model]["statistics"]
+    return [(k, name, v, stats[k][v]) for k, name in STATISTICS for v, _ in VARIANTS
+            if v in stats[k]]
+
+
+def _inside(entries: list[dict], model: str, variant: str, keys) -> tuple[int, int]:
+    """How many of these statistics of the logs lie inside the variant's ranges, of how many."""
+    placed = [e["models"][model]["statistics"][k][variant] for e in entries for k in keys
+              if variant in e["models"][model]["statistics"][k]]
+    return sum(p["inside"] for p in placed), len(placed)
+
+
+def explains(entry: dict, model: str) -> bool:
+    """Whether every statistic of the log lies inside every range of the model's."""
+    placed = _placed(entry, model)
+    return bool(placed) and all(s["inside"] for *_, s in placed) \
+        and len({v for _, _, v, _ in placed}) == len(VARIANTS)
+
+
+def verdict(entries: list[dict], sessions: int, models: list[str], comparison: dict | None = None
+            ) -> list[str]:
     """The result in plain words, one paragraph a line."""
-    total = len(entries) * len(STATISTICS)
     lines = []
-    for variant, label in VARIANTS:
-        inside = sum(e["statistics"][k][variant]["inside"] for e in entries for k, _ in STATISTICS)
-        per = ", ".join(
-            f"{name} {sum(e['statistics'][k][variant]['inside'] for e in entries)}/{len(entries)}"
-            for k, name in STATISTICS)
-        lines.append(f"With the person drawn from the {label}, {inside} of {total} log statistics "
-                     f"lie inside the central 95 % of {sessions} simulated sessions ({per}).")
+    for model in models:
+        for variant, label in VARIANTS:
+            robot = _inside(entries, model, variant, [k for k, _ in ROBOT_STATISTICS])
+            person = _inside(entries, model, variant, [k for k, _ in PERSON_STATISTICS])
+            per = ", ".join("{} {}/{}".format(name, *_inside(entries, model, variant, [k]))
+                            for k, name in STATISTICS)
+            lines.append(f"{model}, the person drawn from the {label}: {robot[0]} of {robot[1]} "
+                         f"robot statistics and {person[0]} of {person[1]} of the person's lie "
+                         f"inside the central 95 % of {sessions} simulated sessions ({per}).")
+    for model in models:
+        explained = [short_name(e["log"]) for e in entries if explains(e, model)]
+        lines.append(f"{model} explains {len(explained)} of {len(entries)} logs (every statistic "
+                     f"inside both its ranges)" + (f": {', '.join(explained)}." if explained else "."))
     for e in entries:
-        misses = [(k, name, v) for k, name in STATISTICS for v, _ in VARIANTS
-                  if not e["statistics"][k][v]["inside"]]
+        misses = [(model, k, name, v, s) for model in models for k, name, v, s in _placed(e, model)
+                  if not s["inside"]]
         if not misses:
             continue
         parts = []
-        for k, name, v in misses:
-            s = e["statistics"][k][v]
+        for model, k, name, v, s in misses:
             where = "above" if s["observed"] > s["p97.5"] else "below"
             d = outside_decimals(k, [s])
             parts.append(f"{name} {_fmt(k, s['observed'], d)} is {where} the "
-                         f"{dict(VARIANTS)[v]}'s 95 % range {_fmt(k, s['p2.5'], d)}-"
+                         f"{variant_label(model, v)}'s 95 % range {_fmt(k, s['p2.5'], d)}-"
                          f"{_fmt(k, s['p97.5'], d)}")
-        reasons = []
-        r = e["reaction"]
-        if r["p"] < SIGNIFICANCE:
-            rr = r["rates"]
-            reasons.append(
-                "the logged person's switching depended on the robot's gaze (looked back "
-                f"{_rate(rr['look_back_robot_looking'])} while the robot looked at them against "
-                f"{_rate(rr['look_back_robot_away'])} while it looked away; looked away "
-                f"{_rate(rr['look_away_robot_looking'])} against {_rate(rr['look_away_robot_away'])}; "
-                f"likelihood ratio p = {r['p']:.3g}): a person reacting to the robot, which the "
-                "Markov person does not do")
-        if any(v == "population" for _, _, v in misses) and e["population_p"] < SIGNIFICANCE:
-            reasons.append(f"this person's own rates are unusual for the other logs' population "
-                           f"(Mahalanobis p = {e['population_p']:.3g})")
-        because = ("; likely because " + "; and ".join(reasons)) if reasons else (
-            f"; the logged gaze gives no reason (its switching does not depend on the robot's "
-            f"gaze, p = {r['p']:.2f})")
-        lines.append(f"{e['log']} ({e['goal']}): " + "; ".join(parts) + because + ".")
-    if all(all(e["statistics"][k][v]["inside"] for k, _ in STATISTICS for v, _ in VARIANTS)
-           for e in entries):
-        lines.append("Every log statistic lies inside both simulated central 95 % ranges.")
+        lines.append(f"{e['log']} ({e['goal']}): " + "; ".join(parts) + _why(e, misses) + ".")
+    if all(explains(e, m) for e in entries for m in models):
+        lines.append("Every log statistic lies inside every simulated central 95 % range.")
+    if len(models) > 1 and comparison and comparison.get("preferred"):
+        preferred = comparison["preferred"]
+        lines.append("On the likelihood of the logged gaze itself the comparison prefers "
+                     + ", ".join(f"{preferred[c]} by {label}" for c, label in
+                                 (("aic", "AIC"), ("bic", "BIC"),
+                                  ("held_out", "held-out log-likelihood")) if c in preferred)
+                     + f" (over the {len(comparison['logs'])} logs).")
     return lines
+
+
+def _why(e: dict, misses) -> str:
+    """What the logged gaze says of a log's misses."""
+    reasons = []
+    r = e["reaction"]
+    if r["p"] is not None and r["p"] < SIGNIFICANCE:
+        rr = r["rates"]
+        reasons.append(
+            "the logged person's switching depended on the robot's gaze (looked back "
+            f"{_rate(rr['back_rate_robot_looking'])} while the robot looked at them against "
+            f"{_rate(rr['back_rate_robot_away'])} while it looked away; looked away "
+            f"{_rate(rr['away_rate_robot_looking'])} against {_rate(rr['away_rate_robot_away'])}; "
+            f"likelihood ratio p = {r['p']:.3g})")
+    unusual = sorted({m for m, _, _, v, _ in misses if v == "population"
+                      and (e["models"][m].get("population_p") or 1.0) < SIGNIFICANCE})
+    for m in unusual:
+        reasons.append(f"this person's own {m} parameters are unusual for the other logs' "
+                       f"population (Mahalanobis p = {e['models'][m]['population_p']:.3g})")
+    if reasons:
+        return "; likely because " + "; and ".join(reasons)
+    if r["p"] is None:
+        return ""
+    return (f"; the logged gaze gives no reason (its switching does not depend on the robot's "
+            f"gaze, p = {r['p']:.2f})")
 
 
 def _rate(value) -> str:
     return "n/a" if value is None else f"{value:.2f} /s"
 
 
-def log_entry(name: str, goal: str, steps: int, fit: ChainFit, u: np.ndarray, others,
-              simulated: dict[str, dict], observed: dict[str, float]) -> dict:
-    """One log's part of validate.json."""
-    return {"log": name, "goal": goal, "steps": steps,
-            "fit": {"look_away_rate": fit.look_away.rate, "look_back_rate": fit.look_back.rate,
-                    "fraction_looking": fit.fraction_looking},
+def log_entry(name: str, goal: str, steps: int, u: np.ndarray, models: dict,
+              simulated: dict[str, dict]) -> dict:
+    """One log's part of validate.json. models: by model, (its own fit or None, the
+    population of the others); simulated: by model and variant, the sessions' statistics."""
+    observed = {k: float(v) for k, v in session_statistics(u, DT).items()}
+    entry = {"log": name, "goal": goal, "steps": steps, "observed": observed,
+             "reaction": reaction_test(u), "models": {}}
+    for model, (own, others) in models.items():
+        stats = {k: {v: place(observed[k], simulated[model][v][k]) for v, _ in VARIANTS
+                     if v in simulated[model] and not math.isnan(observed[k])}
+                 for k, _ in STATISTICS}
+        entry["models"][model] = {
+            "fit": None if own is None else own.values,
             "population_fitted_from": list(others.fitted_from),
-            "population_p": mahalanobis_p(fit, others),
-            "reaction": reaction_test(u),
-            "statistics": {k: {v: place(observed[k], simulated[v][k]) for v, _ in VARIANTS}
-                           for k, _ in STATISTICS}}
+            "population_p": None if own is None else mahalanobis_p(own, others),
+            "statistics": stats}
+    return entry
 
 
 def short_name(log: str) -> str:
@@ -234,18 +321,18 @@ def short_name(log: str) -> str:
     return Path(log).stem.split("_")[-1]
 
 
-def read_logs(paths, warn=print) -> tuple[list[tuple[str, object, ChainFit]], int]:
-    """The logs that can be read and fitted, as (name, log, fit), and how many could not.
+def read_logs(paths, warn=print, models=("markov",)) -> tuple[list[tuple], int]:
+    """The logs that can be read and fitted by every model asked, as (name, log, {model:
+    fit}), and how many could not.
 
     warn: called with each per-file error and warning line. Raises InvalidInput when
     a log is given twice (hri_sim.original_logs.log_format.refuse_repeated_logs), two logs share a
     file name (a log's seeds and entry are keyed by it), or fewer than MIN_LOGS remain.
     """
-    import warnings
-
-
-    from hri_sim.participants.fitting import fit_gaze
-    from hri_sim.original_logs.log_format import read_original_log, refuse_repeated_logs
+    from hri_sim.participants.fitting import log_transitions, read_log
+    from hri_sim.participants.hazard import gaze_model
+    from hri_sim.participants.model_fit import fit_model
+    from hri_sim.original_logs.log_format import refuse_repeated_logs
     refuse_repeated_logs(paths)
     named: dict[str, str] = {}
     for path in paths:
@@ -257,17 +344,16 @@ def read_logs(paths, warn=print) -> tuple[list[tuple[str, object, ChainFit]], in
     for path in paths:
         name = Path(path).name
         try:
-            with warnings.catch_warnings(record=True) as caught:
-                warnings.simplefilter("always")
-                log = read_original_log(path)
-            fit = fit_gaze(log.u[:, HUMAN_GAZE], source=str(path))
+            log, warned = read_log(path)
+            data = log_transitions(log, str(path))
+            fits = {m: fit_model(gaze_model(m), data) for m in models}
         except InvalidInput as exc:
             warn(f"error: {exc}")
             failed += 1
             continue
-        for w in caught:
-            warn(f"warning: {w.message}")
-        logs.append((name, log, fit))
+        for message in warned:
+            warn(f"warning: {message}")
+        logs.append((name, log, fits))
     if len(logs) < MIN_LOGS:
         raise InvalidInput(f"validate needs at least {MIN_LOGS} readable logs (each log's population "
                         f"is fitted to the others), got {len(logs)}")
@@ -275,21 +361,28 @@ def read_logs(paths, warn=print) -> tuple[list[tuple[str, object, ChainFit]], in
 
 
 def validate_logs(logs, sessions: int, seed: int, workers: int | None = None,
-                  progress=None) -> dict:
+                  progress=None, models=("markov",)) -> dict:
     """The whole check: validate.json's content, plus ``simulated`` (every session's
     statistics); ``progress(total, done)`` after every batch of sessions simulated."""
     from concurrent.futures import ProcessPoolExecutor
 
-    from hri_sim.session.kinematic_batch import gaze_statistics
     from hri_sim.original_logs.replay import infer_goal
+    from hri_sim.participants.comparison import LogFits, compare
+    from hri_sim.participants.fitting import log_transitions
+    from hri_sim.participants.hazard import gaze_model
     from study.population import fit_population
     from study.runner import default_workers
     jobs, meta = [], []
-    for name, log, fit in logs:
-        others = fit_population([f for n, _, f in logs if n != name], name=f"all but {name}")
+    for name, log, fits in logs:
         goal = infer_goal(log)
-        jobs += make_jobs(name, goal, len(log), fit, others, sessions, seed)
-        meta.append((name, log, fit, others, goal))
+        start = float(log.u[0, HUMAN_GAZE])
+        per_model = {}
+        for model in models:
+            others = fit_population([f[model] for n, _, f in logs if n != name],
+                                    name=f"all but {name}")
+            per_model[model] = (fits[model], others)
+            jobs += make_jobs(name, goal, len(log), model, fits[model], others, sessions, seed, start)
+        meta.append((name, log, goal, per_model))
     workers = min(workers or default_workers(), len(jobs))
     results = []
     with contextlib.ExitStack() as stack:
@@ -303,11 +396,14 @@ def validate_logs(logs, sessions: int, seed: int, workers: int | None = None,
                 progress(len(jobs), len(results))
     simulated: dict[str, dict] = {}
     for job, result in zip(jobs, results):
-        simulated.setdefault(job.log, {})[job.variant] = result
-    entries = []
-    for name, log, fit, others, goal in meta:
-        observed = {k: float(v) for k, v in gaze_statistics(log.u, fit.dt).items()}
-        entries.append(log_entry(name, goal, len(log), fit, log.u, others, simulated[name], observed))
-    return {"sessions": sessions, "seed": seed, "statistics": [k for k, _ in STATISTICS],
-            "variants": [v for v, _ in VARIANTS], "logs": entries,
-            "verdict": verdict(entries, sessions), "simulated": simulated}
+        simulated.setdefault(job.log, {}).setdefault(job.model, {})[job.variant] = result
+    entries = [log_entry(name, goal, len(log), log.u, per_model, simulated[name])
+               for name, log, goal, per_model in meta]
+    chosen = [gaze_model(m) for m in models]
+    comparison = compare([LogFits(log_transitions(log, name), fits) for name, log, fits in logs],
+                         chosen)["all_logs"]
+    return {"sessions": sessions, "seed": seed, "models": list(models),
+            "statistics": [k for k, _ in STATISTICS], "variants": [v for v, _ in VARIANTS],
+            "logs": entries, "comparison": comparison,
+            "verdict": verdict(entries, sessions, list(models), comparison),
+            "simulated": simulated}

@@ -6,7 +6,7 @@ import json
 import numpy as np
 import pytest
 
-from hri_sim.participants.fitting import NotFittable, fit_gaze, fit_log, poisson_rate
+from hri_sim.participants.fitting import NotFittable, bernoulli_rate, fit_gaze, fit_log
 from hri_sim.participants.markov import HumanTraits, SyntheticHuman
 from study.population import fit_population, load_population, population_document
 from tests.cli import in_process
@@ -28,10 +28,12 @@ def test_the_rates_are_switches_over_time_at_risk():
     assert fit.mean_away_s == 1.5 and fit.mean_look_s == 1.0      # the complete runs only
 
 
-def test_the_interval_is_the_exact_poisson_interval():
-    # Garwood's interval for 10 events in unit time: 4.795..18.390 (standard tables).
-    estimate = poisson_rate(10, 2.0)
-    assert estimate.ci95 == pytest.approx((4.7954 / 2, 18.3904 / 2), abs=1e-3)
+def test_the_interval_is_the_exact_binomial_interval():
+    # Clopper-Pearson for 10 of 40 trials: 0.1269..0.4119 (standard tables); at dt = 0.5 s
+    # the rate is the per-step probability over dt.
+    estimate = bernoulli_rate(10, 40, 0.5)
+    assert estimate.rate == 0.5 and estimate.at_risk_s == 20.0
+    assert estimate.ci95 == pytest.approx((0.1269 / 0.5, 0.4119 / 0.5), abs=1e-3)
 
 
 @pytest.mark.parametrize("away, back", [(0.15, 0.45), (0.5, 0.2)])
@@ -144,8 +146,8 @@ def write_population(path, **changes):
 @pytest.mark.parametrize("content, message", [
     (None, "no such file"), ("{not json", "not JSON"), ('{"format": "other/1"}', "format"),
     ("[1, 2]", "format"),
-    ({"median_rates": {"look_away_rate": 0.0, "look_back_rate": 0.2}}, "positive"),
-    ({"median_rates": {"look_away_rate": 0.2, "look_back_rate": -1}}, "positive"),
+    ({"medians": {"look_away_rate": 0.0, "look_back_rate": 0.2}}, "positive"),
+    ({"medians": {"look_away_rate": 0.2, "look_back_rate": -1}}, "positive"),
     ({"clip": [0.0, 3.0]}, "clip"),
     ({"log_cov": [[1.0, 2.0], [2.0, 1.0]]}, "semi-definite"),
     ({"log_cov": "x"}, "malformed"),

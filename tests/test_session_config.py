@@ -3,15 +3,21 @@ of summary.json's source, the recording's properties or the manifest."""
 
 from dataclasses import fields
 
+from hri_sim.participants.hazard import MODELS
 from hri_sim.participants.markov import HumanTraits
 from hri_sim.session import SessionConfig
 
 
 def test_describe_names_every_field_of_the_configuration():
     described = SessionConfig().describe()
+    reactive = SessionConfig(participant="reactive").describe()
     for f in fields(SessionConfig):
         if f.name == "human":
             assert {f"human_{t.name}" for t in fields(HumanTraits)} <= set(described)
+        elif f.name == "participant_parameters":      # each parameter by name
+            assert {f"human_{name}" for name in MODELS["reactive"].parameters} <= set(reactive)
+        elif f.name == "participant":       # a study's "participant" is its id
+            assert described["participant_model"] == "markov"
         else:
             assert f.name in described, f.name
 

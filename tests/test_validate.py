@@ -8,7 +8,7 @@ import pytest
 from hri_sim.original_logs.log_format import read_original_log
 from hri_sim.participants.fitting import fit_gaze
 from hri_sim.participants.markov import HumanTraits, SyntheticHuman
-from study.validation import place, reaction_test
+from study.validation import STATISTICS, place, reaction_test
 from tests.cli import in_process
 from tests.cli import run_cli as hri_sim
 from tests.conftest import HEADER_ONLY_LOG, REGULAR_LOGS
@@ -17,6 +17,7 @@ from tests.conftest import HEADER_ONLY_LOG, REGULAR_LOGS
 pytestmark = pytest.mark.slow
 
 FOUR = [str(p) for p in REGULAR_LOGS[:4]]
+STATISTIC_KEYS = [key for key, _ in STATISTICS]
 
 
 
@@ -44,7 +45,7 @@ def test_a_markov_person_shows_no_reaction_and_a_reacting_one_does():
         gaze.append(1 - gaze[-1] if rng.random() < p else gaze[-1])
     reacting = reaction_test(np.column_stack([robot, gaze]))
     assert reacting["p"] < 1e-6
-    assert reacting["rates"]["look_back_robot_away"] > 10 * reacting["rates"]["look_back_robot_looking"]
+    assert reacting["rates"]["back_rate_robot_away"] > 10 * reacting["rates"]["back_rate_robot_looking"]
 
 
 @pytest.fixture(scope="module")
@@ -73,15 +74,17 @@ def test_validate_places_every_log_and_statistic_against_the_others_population(v
     assert [e["log"] for e in result["logs"]] == [p.split("/")[-1] for p in FOUR]
     for entry in result["logs"]:
         others = [p.split("/")[-1] for p in FOUR if not p.endswith(entry["log"])]
-        assert entry["population_fitted_from"] == others              # leave-one-out
-        for statistic in ("robot_gaze", "staring", "switches_per_min"):
-            for variant in ("own_chain", "population"):
-                placed = entry["statistics"][statistic][variant]
+        markov = entry["models"]["markov"]
+        assert markov["population_fitted_from"] == others              # leave-one-out
+        for statistic in STATISTIC_KEYS:
+            for variant in ("own", "population"):
+                placed = markov["statistics"][statistic][variant]
                 assert 0.0 <= placed["percentile"] <= 100.0
                 assert placed["inside"] == (placed["p2.5"] <= placed["observed"] <= placed["p97.5"])
-    inside = sum(e["statistics"][k]["own_chain"]["inside"] for e in result["logs"]
+    inside = sum(e["models"]["markov"]["statistics"][k]["own"]["inside"] for e in result["logs"]
                  for k in ("robot_gaze", "staring", "switches_per_min"))
-    assert f"own chain, {inside} of 12 log statistics" in result["verdict"][0]
+    assert result["verdict"][0].startswith(f"markov, the person drawn from the own fit: {inside} "
+                                           "of 12 robot statistics")
     assert result["verdict"][0] in run.stdout
     assert (tmp_path / "validate.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert b"<svg" in (tmp_path / "validate.svg").read_bytes()[:1000]
@@ -93,11 +96,13 @@ def test_the_logged_statistics_are_the_logs_own(validated):
     _, tmp_path = validated
     for entry, path in zip(json.loads((tmp_path / "validate.json").read_text())["logs"], FOUR):
         u = read_original_log(path).u
-        assert entry["statistics"]["robot_gaze"]["own_chain"]["observed"] == u[:, 0].mean()
-        assert entry["statistics"]["staring"]["population"]["observed"] == u[:, 3].mean()
-        assert entry["statistics"]["switches_per_min"]["own_chain"]["observed"] == pytest.approx(
+        stats = entry["models"]["markov"]["statistics"]
+        assert stats["robot_gaze"]["own"]["observed"] == u[:, 0].mean()
+        assert stats["staring"]["population"]["observed"] == u[:, 3].mean()
+        assert stats["switches_per_min"]["own"]["observed"] == pytest.approx(
             u[:, 4].sum() / (len(u) / 180))
-        assert entry["fit"]["look_away_rate"] == fit_gaze(u[:, 1]).look_away.rate
+        assert stats["human_gaze"]["own"]["observed"] == u[:, 1].mean()
+        assert entry["models"]["markov"]["fit"]["look_away_rate"] == fit_gaze(u[:, 1]).look_away.rate
 
 
 def test_a_bad_log_is_named_and_the_others_still_validated(tmp_path):
@@ -132,28 +137,31 @@ def near_miss_entry(with_sessions=False):
     """18-50-33's log placed in simulated distributions made so that its staring (2/540 =
     0.37 %) lies below the population's range (0.42-1.08 %), a miss that one decimal
     prints as "0.4 % is below 0.4 %"; everything else inside."""
-    from hri_sim.participants.fitting import fit_log
-    from hri_sim.session.kinematic_batch import gaze_statistics
+    from hri_sim.participants.fitting import log_transitions
+    from hri_sim.participants.hazard import MARKOV
+    from hri_sim.participants.model_fit import fit_model
     from study.population import fit_population
-    from study.validation import log_entry
+    from study.validation import DT, log_entry, session_statistics
     path = next(p for p in REGULAR_LOGS if "18-50-33" in p.name)
     log = read_original_log(path)
-    fit, others = fit_log(path)[0], fit_population([fit_log(p)[0] for p in REGULAR_LOGS[:2]])
-    observed = {k: float(v) for k, v in gaze_statistics(log.u, fit.dt).items()}
+    fit = fit_model(MARKOV, log_transitions(log, str(path)))
+    others = fit_population([fit_model(MARKOV, log_transitions(read_original_log(p), str(p)))
+                             for p in REGULAR_LOGS[:2]])
+    observed = {k: float(v) for k, v in session_statistics(log.u, DT).items()}
     around = {k: list(v * np.linspace(0.5, 1.5, 200)) for k, v in observed.items()}
-    simulated = {"own_chain": around,
-                 "population": {**around, "staring": list(np.linspace(0.004, 0.011, 200))}}
-    entry = log_entry(path.name, "connection", len(log), fit, log.u, others, simulated, observed)
+    simulated = {"markov": {"own": around,
+                            "population": {**around, "staring": list(np.linspace(0.004, 0.011, 200))}}}
+    entry = log_entry(path.name, "connection", len(log), log.u, {"markov": (fit, others)}, simulated)
     return (entry, simulated) if with_sessions else entry
 
 
 def test_a_miss_prints_its_value_apart_from_the_range_it_misses():
     from study.validation import verdict
     entry = near_miss_entry()
-    staring = entry["statistics"]["staring"]["population"]
+    staring = entry["models"]["markov"]["statistics"]["staring"]["population"]
     assert not staring["inside"] and staring["observed"] < staring["p2.5"]
-    [line] = [text for text in verdict([entry], 200) if text.startswith(entry["log"])]
-    assert ("staring fraction 0.37 % is below the leave-one-out population's 95 % range "
+    [line] = [text for text in verdict([entry], 200, ["markov"]) if text.startswith(entry["log"])]
+    assert ("staring fraction 0.37 % is below the markov leave-one-out population's 95 % range "
             "0.42 %-1.08 %") in line
 
 
@@ -174,7 +182,7 @@ def test_every_printed_comparison_is_true_as_printed(validated):
     cells = re.compile(r"^(\S+)\s+\S+\s+.{20}\s+([\d.]+)%?\s+([\d.]+)-([\d.]+)%?([* ])\s+[\d.]+\s+\S+"
                        r"\s+([\d.]+)-([\d.]+)%?([* ])\s+[\d.]+\s+\S+$")
     rows = [cells.match(line) for line in run.stdout.splitlines()[1:] if line[:1] == "1"]
-    assert len(rows) == 12 and all(rows)
+    assert len(rows) == 4 * len(STATISTIC_KEYS) and all(rows)
     for row in rows:
         value = float(row[2])
         for low, high, mark in (row.groups()[2:5], row.groups()[5:8]):
@@ -188,16 +196,17 @@ def test_every_printed_comparison_is_true_as_printed(validated):
 
 def test_the_figures_whiskers_end_at_the_percentiles_inside_is_judged_by():
     # matplotlib's own whiskers stop at the last simulated value within the percentiles.
-    from study.validation import STATISTICS, VARIANTS
+    from study.validation import PLAIN, STATISTICS, VARIANTS
     from study.validation_figure import validation_plot
     entry, simulated = near_miss_entry(with_sessions=True)
     fig = validation_plot([entry], {entry["log"]: simulated}, 200)
     for ax, (key, _) in zip(fig.axes, STATISTICS):
-        scale = 1.0 if key == "switches_per_min" else 100.0
+        scale = 1.0 if key in PLAIN else 100.0
         level = {round(line.get_ydata()[0], 12) for line in ax.lines
                  if len(line.get_ydata()) == 2 and line.get_ydata()[0] == line.get_ydata()[1]}
         for variant, _ in VARIANTS:
-            placed, values = entry["statistics"][key][variant], np.asarray(simulated[variant][key])
+            placed = entry["models"]["markov"]["statistics"][key][variant]
+            values = np.asarray(simulated["markov"][variant][key])
             for end in ("p2.5", "p97.5"):
                 assert round(scale * placed[end], 12) in level, (key, variant, end)
             assert values[values <= placed["p97.5"]].max() < placed["p97.5"]   # they differ here
@@ -214,3 +223,30 @@ def test_values_that_differ_print_apart(values, decimals):
     assert distinct_decimals(values) == decimals
     printed = [f"{v:.{decimals}f}" for v in values]
     assert all((a == b) == (x == y) for a, x in zip(printed, values) for b, y in zip(printed, values))
+
+
+def test_the_reaction_test_is_the_exact_bernoulli_likelihood_ratio():
+    """18-24-48: p = 0.0498 on the chain's per-step likelihood (the Poisson
+    approximation of before gave 0.056)."""
+    path = next(p for p in REGULAR_LOGS if "18-24-48" in p.name)
+    test = reaction_test(read_original_log(path).u)
+    assert test["p"] == pytest.approx(0.0498, abs=1e-4)
+    assert test["rates"]["away_rate_robot_looking"] == pytest.approx(0.044, abs=1e-3)
+
+
+def test_validate_every_model_side_by_side(tmp_path):
+    run = in_process("validate", *FOUR, "--model", "all", "--sessions", "20", "--workers", "1",
+                     "--out", str(tmp_path))
+    assert run.returncode == 0, run.stderr
+    result = json.loads((tmp_path / "validate.json").read_text())
+    models = ["markov", "semi-markov", "reactive", "reactive-semi-markov"]
+    assert result["models"] == models
+    for entry in result["logs"]:
+        assert list(entry["models"]) == models
+        for model in models:
+            for key in STATISTIC_KEYS:
+                assert set(entry["models"][model]["statistics"][key]) == {"own", "population"}
+    for model in models:
+        assert any(line.startswith(f"{model} explains ") for line in result["verdict"])
+    assert any("the comparison prefers" in line for line in result["verdict"])
+    assert set(result["comparison"]["models"]) == set(models)

@@ -1,21 +1,26 @@
-"""The MPC that knows the person's gaze is a Markov chain ("mpc-aware").
+"""The MPC that knows how the person's gaze moves ("mpc-aware").
 
 The paper's MPC holds the person's last perceived gaze over the horizon. This one
 minimises the **expected** cost over the horizon: every sequence of the person's
-gaze h_0 .. h_{P-2} is enumerated with its probability under the two-state chain
-(from the last perceived gaze: stay with 1 - p, switch with p, each step), and
-every robot plan g_0 .. g_{P-2} is evaluated against every one of them, vectorised
-over the (plan, person) grid. The plan is open loop, as the paper's: the lowest
-expected cost, ties to the plan that looks away earliest (the exact solver's order).
+gaze h_0 .. h_{P-2} is enumerated with its probability under the person's model
+(from the last perceived gaze, each step a switch or not), and every robot plan
+g_0 .. g_{P-2} is evaluated against every one of them, vectorised over the (plan,
+person) grid. The plan is open loop, as the paper's: the lowest expected cost, ties
+to the plan that looks away earliest (the exact solver's order).
 
 Otherwise the horizon model is the paper's (controllers.eye_contact.mpc.rollout):
 staring is d_p >= z_p (a tie d == z stares, the plant's rule), the switch flag at
 p = 0 is the carried one. With p = 0 (a person who never switches) the plans are
 the exact MPC's wherever it has no tie.
 
-The switch probabilities per step come from the participant's switch rate
-(rate * dt, the synthetic person's own chain); ``p_stop`` (looking -> away) and
-``p_start`` (away -> looking) may differ.
+The person's model is either a two-state chain, ``p_stop`` (looking -> away) and
+``p_start`` (away -> looking) a step (rate * dt, the synthetic Markov person's own),
+or any ``PersonModel``: switch probabilities by the person's state, whether they saw
+the robot looking in the step before, and how long their gaze has held. Then the
+probability of a sequence follows the plan (h_0 reacts to the robot's last gaze,
+h_{p+1} to g_p, which the person is taken to see as planned) and the perceived
+gaze's dwell (Belief.human_dwell): the expected cost of a plan is its cost under each
+sequence weighted by that sequence's probability given the plan.
 """
 
 from __future__ import annotations
@@ -27,10 +32,25 @@ import numpy as np
 from controllers.errors import InvalidInput
 from controllers.eye_contact.model import EyeContactModel
 from controllers.eye_contact.mpc import Plan, SolveInput
+from typing import Protocol
+
 from controllers.policies.base import Belief
 
 #: 2^(P-1) plans x 2^(P-1) person sequences: P = 10 is already 262 144 pairs a step.
 MAX_AWARE_HORIZON = 10
+
+
+class PersonModel(Protocol):
+    """A person's gaze model as switch probabilities (hri_sim.participants.hazard
+    .SwitchHazard is one): ``probability(state, robot, dwell)`` for arrays of the
+    person's state (1: looking), whether they saw the robot looking in the step before,
+    and the steps their gaze has held (>= 1); ``reacts``, ``dwells``: whether it
+    depends on the robot, on the dwell."""
+
+    reacts: bool
+    dwells: bool
+
+    def probability(self, state, robot, dwell) -> np.ndarray: ...
 
 
 def _bits(n_bits: int) -> np.ndarray:
@@ -44,10 +64,12 @@ class AwareMPC:
 
     name = "mpc-aware"
 
-    def __init__(self, model: EyeContactModel, p_stop: float, p_start: float | None = None):
+    def __init__(self, model: EyeContactModel, p_stop: float = 0.0, p_start: float | None = None,
+                 *, person: PersonModel | None = None):
         P = model.horizon
         if not 2 <= P <= MAX_AWARE_HORIZON:
             raise InvalidInput(f"horizon: mpc-aware takes 2..{MAX_AWARE_HORIZON}, got {P}")
+        self.person = person
         p_start = p_stop if p_start is None else p_start
         for name, p in (("p_stop", p_stop), ("p_start", p_start)):
             if not (np.isfinite(p) and 0.0 <= p <= 1.0):
@@ -93,17 +115,60 @@ class AwareMPC:
         self._inc_c_by = {last: np.ascontiguousarray(self._inc_c[:, :, keep[last]]) for last in (0, 1)}
         self._inc_a_by = {(last, s): np.ascontiguousarray(self._inc_a[s][:, :, keep[last]])
                           for last in (0, 1) for s in (0, 1)}
+        self._person_sequences = H.astype(np.int64)
+        self._plans = G.astype(np.int64)
+        self._by_dwell: dict = {}
 
-    def expected_costs(self, start: SolveInput) -> np.ndarray:
-        """The expected cost of every plan, in plan order (g_0 the most significant)."""
+    def sequence_weights(self, last: int, robot_last: int = 0, dwell: int = 1) -> np.ndarray:
+        """The probability of each person sequence, (m,), or by plan, (n, m) when the
+        person reacts to the robot: from the last perceived gaze, the robot's last gaze
+        and the perceived gaze's dwell (the two-state chain's ignore the last two)."""
+        if self.person is None:
+            return self._weights[last]
+        key = (last, robot_last, dwell if self.person.dwells else 1)
+        if key in self._by_dwell:
+            return self._by_dwell[key]
+        H, G = self._person_sequences, self._plans
+        m, T = H.shape
+        prev = np.full(m, last)
+        tau = np.full(m, key[2])
+        weights = np.ones((G.shape[0], m) if self.person.reacts else m)
+        for p in range(T):
+            moved = H[:, p] != prev
+            # Each sequence's chance of this step, for either robot gaze the person saw.
+            step = [np.where(moved, q, 1.0 - q) for q in
+                    (self.person.probability(prev, np.full(m, r), tau) for r in (0, 1))]
+            if not self.person.reacts:
+                weights = weights * step[0]
+            elif p == 0:
+                weights = weights * step[robot_last][None, :]
+            else:                   # the robot's planned gaze of the step before, by plan
+                weights = weights * np.stack(step)[G[:, p - 1]]
+            tau = np.where(moved, 1, tau + 1)
+            prev = H[:, p]
+        if len(self._by_dwell) < 4096:      # the dwells a session meets are few
+            self._by_dwell[key] = weights
+        return weights
+
+    def expected_costs(self, start: SolveInput, robot_last: int = 0, dwell: int = 1) -> np.ndarray:
+        """The expected cost of every plan, in plan order (g_0 the most significant);
+        robot_last, dwell: the robot's last gaze and the perceived gaze's dwell (read by
+        a PersonModel that depends on them)."""
+        last = start.human_gaze
+        if self.person is None:
+            inc_c, inc_a = self._inc_c_by[last], self._inc_a_by[last, start.switched]
+            return self._costs(start, inc_c, inc_a) @ self._weights_by[last]
+        weights = self.sequence_weights(last, robot_last, dwell)
+        cost = self._costs(start, self._inc_c, self._inc_a[start.switched])
+        return cost @ weights if weights.ndim == 1 else np.einsum("ij,ij->i", cost, weights)
+
+    def _costs(self, start: SolveInput, inc_c: np.ndarray, inc_a: np.ndarray) -> np.ndarray:
+        """(n, m') the cost of every plan under every person sequence of the increments given."""
         m = self.model
         T = m.horizon - 1
-        last = start.human_gaze
-        inc_c, inc_a, w = self._inc_c_by[last], self._inc_a_by[last, start.switched], \
-            self._weights_by[last]
         # Staring at p >= 1: d_p >= m_z * conn_{p-1} + b_z, i.e. conn_{p-1} <= (d_p - b_z) / m_z.
         limit = ((self._run_dt + self._unbroken * start.duration - m.b_z) / m.m_z)[:, :, None]
-        shape = (self._gaze.shape[0], w.size)
+        shape = (self._gaze.shape[0], inc_c.shape[2])
         conn = np.full(shape, float(start.connection))
         awk = np.full(shape, float(start.awkwardness))
         cost = np.zeros(shape)
@@ -134,11 +199,11 @@ class AwareMPC:
                 np.subtract(awk, ref_a, out=err)
                 err *= err
                 cost += q_a * err if q_a != 1.0 else err
-        return cost @ w
+        return cost
 
-    def solve(self, start: SolveInput) -> Plan:
+    def solve(self, start: SolveInput, robot_last: int = 0, dwell: int = 1) -> Plan:
         t0 = time.perf_counter()
-        expected = self.expected_costs(start)
+        expected = self.expected_costs(start, robot_last, dwell)
         best = int(np.argmin(expected))
         gaze = tuple(int(v) for v in self._gaze[best])
         return Plan(robot_gaze=gaze, cost=float(expected[best]),
@@ -148,7 +213,7 @@ class AwareMPC:
         start = SolveInput(connection=belief.connection, awkwardness=belief.awkwardness,
                            duration=belief.duration, threshold=belief.threshold,
                            human_gaze=belief.human_gaze, switched=belief.switched)
-        plan = self.solve(start)
+        plan = self.solve(start, belief.robot_gaze, belief.human_dwell)
         if steps > len(plan.robot_gaze):
             raise InvalidInput(f"steps: mpc-aware plans {len(plan.robot_gaze)} steps ahead, "
                                f"asked for {steps}")

@@ -29,14 +29,15 @@ class Belief:
     threshold: float         # z: the staring threshold used in the last step, s
     human_gaze: int          # the person's gaze in the last step, as perceived
     switched: int            # whether the robot switched its gaze in the last step
-    robot_gaze: int          # the robot's own decision in the last step
+    robot_gaze: int          # the robot's own gaze in the last step
     step: int                # the control step about to be decided (0 = the first)
+    human_dwell: int = 1     # steps the perceived gaze has held its value (1: it just changed)
 
     @classmethod
-    def from_state(cls, state: InteractionState, step: int) -> "Belief":
+    def from_state(cls, state: InteractionState, step: int, human_dwell: int = 1) -> "Belief":
         return cls(connection=state.x[0], awkwardness=state.x[1], duration=state.d,
                    threshold=state.z, human_gaze=state.u[1], switched=state.u[4],
-                   robot_gaze=state.u[0], step=step)
+                   robot_gaze=state.u[0], step=step, human_dwell=human_dwell)
 
 
 @runtime_checkable
@@ -64,6 +65,9 @@ class PolicyContext:
     backend: str = "exact"            # for the MPC policies
     solver: str | None = None
     deadline_s: float | None = None   # a solve later than this is replaced (default: dt; exact: none)
+    # The person's gaze model, when the session knows it (controllers.policies.aware.
+    # PersonModel: their switch probabilities); None: only human_switch_rate is known.
+    person: object | None = None
 
 
 class PolicyError(InvalidInput):

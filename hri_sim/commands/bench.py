@@ -50,7 +50,9 @@ def _bench_assist(args) -> int:
 
 def _bench_validate(args) -> int:
     from hri_sim.bench import validate
-    validate.run(sessions=args.sessions, runs=args.runs, workers=args.workers)
+    from hri_sim.participants.hazard import MODELS
+    models = tuple(MODELS) if args.model == "all" else (args.model,)
+    validate.run(sessions=args.sessions, runs=args.runs, workers=args.workers, models=models)
     return 0
 
 
@@ -113,7 +115,10 @@ def add_parser(sub) -> None:
 
     v = targets.add_parser("validate", help="wall time of validate over the 12 regular logs")
     v.add_argument("--sessions", type=flags.int_in(20, 100_000), default=200,
-                   help="per log and variant (default: %(default)s)")
+                   help="per log, model and variant (default: %(default)s)")
+    v.add_argument("--model", choices=("markov", "semi-markov", "reactive", "reactive-semi-markov",
+                                       "all"), default="markov",
+                   help="the participant model(s) validated (default: %(default)s)")
     v.add_argument("--runs", type=flags.int_in(1, 100), default=3, help="default: %(default)s")
     flags.add(v, "workers")
     v.set_defaults(run=_bench_validate)

@@ -16,6 +16,7 @@ import re
 from pathlib import Path
 
 from controllers.eye_contact.model import GOALS
+from hri_sim.participants.hazard import MODELS
 from hri_sim.perception.base import PERCEPTIONS
 from hri_sim.perception.camera import PERCEPTION_CAMERAS
 
@@ -75,6 +76,25 @@ def frame_size(text: str) -> tuple[int, int]:
     return width, height
 
 
+def named_values(text: str) -> tuple[tuple[str, float], ...]:
+    """NAME=VALUE,NAME=VALUE,... as (name, number) pairs, each name once."""
+    pairs = []
+    for item in text.split(","):
+        name, equals, value = (part.strip() for part in item.partition("="))
+        if not name or not equals:
+            raise argparse.ArgumentTypeError(f"expected NAME=VALUE,..., got {text!r}")
+        try:
+            number = float(value)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name}: expected a number, got {value!r}") from None
+        if not math.isfinite(number):
+            raise argparse.ArgumentTypeError(f"{name}: expected a finite number, got {value!r}")
+        if any(name == other for other, _ in pairs):
+            raise argparse.ArgumentTypeError(f"{name} is given twice")
+        pairs.append((name, number))
+    return tuple(pairs)
+
+
 def seconds_range(text: str) -> tuple[float, float]:
     m = re.fullmatch(r"\s*([0-9.]+)\s*(?:-\s*([0-9.]+)\s*)?", text)
     try:
@@ -90,6 +110,8 @@ def seconds_range(text: str) -> tuple[float, float]:
 # -- the flags -------------------------------------------------------------------------
 def _flags() -> dict[str, tuple[tuple[str, ...], dict]]:
     perceptions = ", ".join(f"{p.name} ({p.summary})" for p in PERCEPTIONS.values())
+    participants = ", ".join(f"{m.name} ({m.summary})" for m in MODELS.values()) \
+        + ", or package.module:factory"
     return {
         # what a session is
         "goal": (("--goal",), dict(choices=GOAL_NAMES, default="connection",
@@ -148,6 +170,20 @@ def _flags() -> dict[str, tuple[tuple[str, ...], dict]]:
             type=positive_float, default=None, metavar="R",
             help="the person's looks back per second while looking away (default: "
                  "--human-rate)")),
+        "participant": (("--participant",), dict(
+            default="markov", metavar="MODEL",
+            help=f"the person's gaze model: {participants} (default: %(default)s)")),
+        "participant-parameters": (("--participant-parameters",), dict(
+            type=named_values, default=(), metavar="NAME=VALUE,...",
+            help="the model's own parameters (rates per second, shapes), e.g. "
+                 "away_rate_robot_looking=0.9 for reactive; those not given are the Markov "
+                 "person's of --human-rate (each reactive rate the rate of its direction, "
+                 "shapes 1)")),
+        "robot-gaze-input": (("--robot-gaze-input",), dict(
+            choices=("commanded", "seen"), default="commanded",
+            help="the robot gaze the interaction's model is given: the decision (the "
+                 "paper's), or what the person saw of the head (eye contact, lids open, for "
+                 "most of the step; physics only) (default: %(default)s)")),
         # perception
         "perception": (("--perception",), dict(choices=PERCEPTION_NAMES, default="truth",
                                                help=f"what the robot is told of the person's "
@@ -193,7 +229,9 @@ SESSION_FLAGS = {"goal": "goal", "seconds": "seconds", "seed": "seed", "policy":
                  "solver": "solver", "tolerance_deg": "eye_contact_tolerance_deg",
                  "perception": "perception", "perception_camera": "perception_camera",
                  "perception_size": "perception_size",
-                 "wizard_delay_steps": "wizard_delay_steps", "wizard_error": "wizard_error"}
+                 "wizard_delay_steps": "wizard_delay_steps", "wizard_error": "wizard_error",
+                 "participant": "participant", "participant_parameters": "participant_parameters",
+                 "robot_gaze_input": "robot_gaze_input"}
 
 
 def session_settings(args) -> dict:

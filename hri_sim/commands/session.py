@@ -42,7 +42,8 @@ CAMERA_HEADLINE = ("perception_accuracy_previous_step", "perception_no_face_step
 def add_parser(sub) -> None:
     p = command_parser(sub, "session", __doc__)
     flags.add(p, "goal", "seconds", "seed", "policy", "kinematic", "physics-hz",
-              "human-rate", "human-away-rate", "human-back-rate", "no-eyelids",
+              "human-rate", "human-away-rate", "human-back-rate", "participant",
+              "participant-parameters", "robot-gaze-input", "no-eyelids",
               "tolerance-deg", "perception", "perception-camera", "perception-size",
               "appearance", "wizard-delay-steps", "wizard-error", "scene", "pd", "backend",
               "solver", seed={"help": "the one seed of the session (default: %(default)s)"})

@@ -57,7 +57,11 @@ def add_parser(sub) -> None:
     # flags of `hri-sim session`).
     flags.add(p, "kinematic", "scene", "perception", "wizard-delay-steps", "wizard-error",
               "perception-camera", "no-eyelids", "tolerance-deg", "physics-hz", "backend",
+              "robot-gaze-input", "participant",
               kinematic={"help": "sessions without physics"},
+              participant={"default": None,
+                           "help": "the participant model the --population must be of (default: "
+                                   "the population's own; the paper's people are markov)"},
               perception={"default": None},      # None: truth, unless --perceptions
               perception_camera={"help": "the camera of the camera perception (default: "
                                          "%(default)s)"},
@@ -75,8 +79,10 @@ def add_parser(sub) -> None:
                    help="session recordings in DIR/recordings: none, the first participant of "
                         "each condition, or all (default: %(default)s)")
     p.add_argument("--population", default="paper", metavar="paper|FILE",
-                   help="where the participants' gaze rates come from: the paper's symmetric "
-                        "log-normal, or a population.json from fit-participants (default: %(default)s)")
+                   help="who the participants are: the paper's symmetric log-normal of Markov "
+                        "people, or a population.json from fit-participants, whose model (markov, "
+                        "semi-markov, reactive, reactive-semi-markov) they follow (default: "
+                        "%(default)s)")
     flags.add(p, "out", "overwrite", "json",
               out={"help": "output folder (default: logs/study-SEED)"},
               overwrite={"help": "replace the results of a different study in --out"},
@@ -151,7 +157,8 @@ def _run(args, print_result):
     design = StudyDesign(participants=args.participants, conditions=conditions,
                          seconds=args.seconds, seed=args.seed, kinematic=args.kinematic,
                          policies=policies, perceptions=perceptions,
-                         population=load_population(args.population), **options)
+                         population=load_population(args.population, args.participant),
+                         **options)
     for policy in policies:                 # a failing factory: before any output
         check_buildable(policy, model_for(design.conditions[0]))
     if not design.kinematic:

@@ -23,7 +23,6 @@ import numpy as np
 from dm_env import specs
 
 from controllers.policies import Belief, GazePolicy, checked_decisions, decision_steps
-from hri_sim.session.interaction import Interaction
 from hri_sim.infra.randomness import SESSION_STREAMS as STREAMS, independent_streams
 
 
@@ -55,7 +54,7 @@ class EyeContactEnv(dm_env.Environment):
         parts = build_session(self.config, streams, perceiver=self.perceiver, with_policy=False)
         self.body = parts.body
         self._own_perceiver = parts.perceiver if parts.owns_perceiver else None
-        self._interaction = Interaction(self.model, parts.human, parts.perceiver, self.body)
+        self._interaction = parts.interaction()
         self._last = None
         self._reset_next = False
         return dm_env.restart(self._observation())
@@ -85,7 +84,7 @@ class EyeContactEnv(dm_env.Environment):
 
     def belief(self) -> Belief:
         """What a policy is given for the coming step: the robot's belief and the step."""
-        return Belief.from_state(self._interaction.belief, self._interaction.k)
+        return self._interaction.robot_belief()
 
     def action_spec(self):
         return specs.DiscreteArray(num_values=2, name="look_at_person")

@@ -1,13 +1,14 @@
 """The person's gaze in a logged session, fitted as a two-state Markov chain.
 
 Between consecutive control steps a person looking at the robot either looks
-away or keeps looking; a person looking away either looks back or not. The
-maximum-likelihood rate of each kind of switch is its count over the time at risk
-(the steps spent in the state it leaves, each dt long, the last step excluded as
-it has no successor): the same estimate in discrete time (a switch probability
-rate * dt per step) and in continuous time. Its 95 % interval is the exact
-Poisson (Garwood) interval for the count, by the chi-square quantiles, divided by
-the time at risk.
+away or keeps looking; a person looking away either looks back or not: each step
+at risk a Bernoulli trial. The maximum-likelihood probability of each kind of
+switch is its count over the steps at risk (the steps spent in the state it
+leaves, the last step excluded as it has no successor), and its rate that over dt
+(switches over the time at risk). Its 95 % interval is the exact binomial
+(Clopper-Pearson) interval of the count, over dt. The other participant models'
+fits are hri_sim.participants.model_fit's; this is the Markov chain's, with the
+sequence's own statistics (the fraction looking, the mean dwells).
 """
 
 from __future__ import annotations
@@ -17,20 +18,17 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
-from scipy.stats import chi2
 
 from controllers.eye_contact.model import EyeContactModel
-from controllers.errors import InvalidInput
 from hri_sim.infra.errors import LogFormatError
+from hri_sim.participants.likelihood import Transitions, transitions
 from hri_sim.participants.markov import HumanTraits
-from hri_sim.original_logs.log_format import read_original_log
+from hri_sim.participants.model_fit import NotFittable, binomial_interval
+from hri_sim.original_logs.log_format import OriginalLog, read_original_log
 
+ROBOT_GAZE = 0          # u0: the robot looks at the person
 HUMAN_GAZE = 1          # u1: the person looks at the robot
 DT = EyeContactModel().dt      # the logs' control step, 1/3 s
-
-
-class NotFittable(InvalidInput):
-    """A gaze sequence that does not identify both rates."""
 
 
 @dataclass(frozen=True)
@@ -68,19 +66,21 @@ class ChainFit:
         return out
 
 
-def poisson_rate(count: int, exposure_s: float) -> RateEstimate:
-    """The rate count / exposure with its exact (Garwood) 95 % interval."""
-    low = 0.0 if count == 0 else chi2.ppf(0.025, 2 * count) / 2.0
-    high = chi2.ppf(0.975, 2 * count + 2) / 2.0
-    return RateEstimate(rate=count / exposure_s, ci95=(float(low / exposure_s), float(high / exposure_s)),
-                        switches=int(count), at_risk_s=float(exposure_s))
+def bernoulli_rate(count: int, steps: int, dt: float) -> RateEstimate:
+    """The rate count / (steps dt) with the exact binomial 95 % interval of the count, over dt."""
+    low, high = binomial_interval(int(count), int(steps))
+    return RateEstimate(rate=count / (dt * steps), ci95=(low / dt, high / dt),
+                        switches=int(count), at_risk_s=float(dt * steps))
 
 
-def _mean_complete_run(gaze: np.ndarray, state: int, dt: float) -> float | None:
-    starts = np.flatnonzero(np.diff(gaze)) + 1
-    runs = np.split(gaze, starts)[1:-1]       # the first and last run are cut by the session's edges
-    lengths = [len(r) for r in runs if r[0] == state]
-    return float(dt * np.mean(lengths)) if lengths else None
+def mean_complete_run(gaze: np.ndarray, state: int, dt: float) -> float | None:
+    """The mean length (s) of the runs of ``state``, the first and last run (cut by the
+    sequence's edges) left out; None without such a run."""
+    gaze = np.asarray(gaze)
+    edges = np.flatnonzero(gaze[1:] != gaze[:-1]) + 1     # where each later run starts
+    lengths = np.diff(edges)                               # the complete runs
+    mine = lengths[gaze[edges[:-1]] == state]
+    return float(dt * mine.mean()) if mine.size else None
 
 
 def fit_gaze(gaze, dt: float = DT, source: str = "gaze") -> ChainFit:
@@ -100,12 +100,23 @@ def fit_gaze(gaze, dt: float = DT, source: str = "gaze") -> ChainFit:
         missing = "looks away" if away == 0 else "looks back"
         raise NotFittable(f"{source}: the person never {missing}, so that rate cannot be fitted")
     return ChainFit(source=source, steps=len(gaze), dt=float(dt),
-                    look_away=poisson_rate(away, dt * int(np.sum(before == 1))),
-                    look_back=poisson_rate(back, dt * int(np.sum(before == 0))),
+                    look_away=bernoulli_rate(away, int(np.sum(before == 1)), dt),
+                    look_back=bernoulli_rate(back, int(np.sum(before == 0)), dt),
                     fraction_looking=float(gaze.mean()),
-                    mean_look_s=_mean_complete_run(gaze, 1, dt),
-                    mean_away_s=_mean_complete_run(gaze, 0, dt),
+                    mean_look_s=mean_complete_run(gaze, 1, dt),
+                    mean_away_s=mean_complete_run(gaze, 0, dt),
                     initially_looking=int(gaze[0]))
+
+
+def read_log(path: str | Path) -> tuple[OriginalLog, list[str]]:
+    """A 2016 log and the reader's warnings; LogFormatError for one that cannot be read."""
+    path = Path(path)
+    if path.is_file() and path.stat().st_size == 0:
+        raise LogFormatError(f"{path}: empty file, no logged steps")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        log = read_original_log(path)
+    return log, [str(w.message) for w in caught]
 
 
 def fit_log(path: str | Path) -> tuple[ChainFit, list[str]]:
@@ -114,14 +125,16 @@ def fit_log(path: str | Path) -> tuple[ChainFit, list[str]]:
     Raises LogFormatError for a log that cannot be read, NotFittable for one whose
     gaze does not identify both rates.
     """
-    path = Path(path)
-    if path.is_file() and path.stat().st_size == 0:
-        raise LogFormatError(f"{path}: empty file, no logged steps")
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        log = read_original_log(path)
-    return fit_gaze(log.u[:, HUMAN_GAZE], DT, source=str(path)), [str(w.message) for w in caught]
+    log, warned = read_log(path)
+    return fit_gaze(log.u[:, HUMAN_GAZE], DT, source=str(path)), warned
 
 
-__all__ = ["ChainFit", "LogFormatError", "NotFittable", "RateEstimate", "fit_gaze", "fit_log",
-           "poisson_rate"]
+def log_transitions(log: OriginalLog, source: str) -> Transitions:
+    """The logged person's transitions (u1), with the robot gaze (u0) they saw."""
+    if len(log.u) < 2:
+        raise NotFittable(f"{source}: fewer than two steps of gaze, nothing to fit")
+    return transitions(log.u[:, HUMAN_GAZE], log.u[:, ROBOT_GAZE], DT, source=source)
+
+
+__all__ = ["ChainFit", "LogFormatError", "NotFittable", "RateEstimate", "bernoulli_rate",
+           "fit_gaze", "fit_log", "log_transitions", "read_log"]

@@ -2,7 +2,9 @@
 
 ``advance(robot_looks, human_looks)`` runs one control step of the body and says
 what really happened: the fraction of the step in eye contact (the robot's eyes
-on the person's eyes), in mutual gaze, and the blinks that started.
+on the person's eyes), in mutual gaze, the blinks that started, and what the person
+saw: the fraction of the step in eye contact with both pupils in view (no lid
+covering them, as in a blink).
 """
 
 from __future__ import annotations
@@ -18,6 +20,14 @@ class StepOutcome:
     eye_contact: float          # fraction of the step's physics steps
     mutual_gaze: float          # ... in eye contact while the person's face points at the robot's eyes
     blinks_started: int
+    # ... in eye contact with both pupils uncovered: the robot seen looking (None: as
+    # eye_contact, a body without lids)
+    seen_looking: float | None = None
+
+    def robot_seen(self) -> int:
+        """Whether the person saw the robot looking at them: for most of the step."""
+        seen = self.eye_contact if self.seen_looking is None else self.seen_looking
+        return int(seen > 0.5)
 
 
 class Embodiment(Protocol):
@@ -42,7 +52,8 @@ class KinematicBody:
 
     def advance(self, robot_looks: int, human_looks: int) -> StepOutcome:
         contact = float(robot_looks)
-        return StepOutcome(eye_contact=contact, mutual_gaze=contact * human_looks, blinks_started=0)
+        return StepOutcome(eye_contact=contact, mutual_gaze=contact * human_looks, blinks_started=0,
+                           seen_looking=contact)
 
 
 class PhysicalBody:
@@ -58,6 +69,10 @@ class PhysicalBody:
     # The person looks away at 25-45 deg from the robot's eyes (an assumption: far
     # enough off that the face clearly points elsewhere, as when recalling one's week).
     HUMAN_AWAY_DEG = (25.0, 45.0)
+    # An upper lid's edge is 24 deg above its eye's axis with the lid at 0 and the eye
+    # level (mjcf/head/README.md); lid angles close it, eye tilt raises the axis, so the
+    # lid covers the pupil's centre once lid + tilt reaches 24 deg.
+    PUPIL_COVERED_RAD = float(np.radians(24.0))
 
     def __init__(self, world, *, rng: np.random.Generator, control_dt: float, substeps: int,
                  eyelids: bool = True, tolerance_deg: float = 5.0):
@@ -82,6 +97,9 @@ class PhysicalBody:
         self._offsets = world.physics_dt * np.arange(1, substeps + 1)   # physics step times in a step
         self._aims = np.zeros((substeps, 3, 3))     # what each gaze camera should point at
         self._neck, self._eyes = world_module.NECK, world_module.EYES
+        slices = world.sensor_slices()
+        lids = [slices[name].start for name in world_module.LID_SENSORS]
+        self._lid_rows, self._tilt_rows = np.array(lids[:2]), np.array(lids[2:])
         self._human_neck = world_module.HUMAN_NECK
         self._step_index = 0
         self._physics_steps = 0
@@ -146,13 +164,16 @@ class PhysicalBody:
         within = self._within_tolerance(gaze, origin, aims)
         robot_contact = within[:, 0] & within[:, 1]
         person_looks = within[:, 2]
+        covered = rows[:, self._lid_rows] + rows[:, self._tilt_rows] >= self.PUPIL_COVERED_RAD
+        pupils_seen = ~(covered[:, 0] | covered[:, 1])
         self._step_index += 1
         blinks = self.lids.count(times[-1])
         started, self._blinks_seen = blinks - self._blinks_seen, blinks
         steps = len(robot_contact)
         return StepOutcome(eye_contact=np.count_nonzero(robot_contact) / steps,
                            mutual_gaze=np.count_nonzero(robot_contact & person_looks) / steps,
-                           blinks_started=started)
+                           blinks_started=started,
+                           seen_looking=np.count_nonzero(robot_contact & pupils_seen) / steps)
 
     def _within_tolerance(self, zaxis: np.ndarray, origin: np.ndarray, target: np.ndarray) -> np.ndarray:
         """(steps, cams) whether each camera, looking along -zaxis from origin, points at

@@ -69,6 +69,10 @@ GAZE_CAMERAS = ("left_eye", "right_eye", "human_view")
 GAZE_SITES = ("human_eyes", "left_eye_center", "right_eye_center")
 GAZE_SENSORS = tuple(f"{c}_zaxis" for c in GAZE_CAMERAS) + tuple(f"{c}_pos" for c in GAZE_CAMERAS) \
     + tuple(f"{s}_pos" for s in GAZE_SITES)
+# Then the angles a lid covers a pupil by (one value each): upper lids, eye tilts, in
+# EYE_NAMES order.
+LID_SENSORS = ("left_upper_lid_pos", "right_upper_lid_pos", "left_eye_tilt_pos",
+               "right_eye_tilt_pos")
 
 DEFAULT_PHYSICS_DT = 0.002
 DEFAULT_EYE_CONTACT_DEG = 5.0  # the "cone of gaze" people accept as eye contact is
@@ -172,8 +176,10 @@ class World:
         if np.any(m.actuator_trnid[act, 0] != jnt):
             raise InputFileError("MJCF scene: each <joint>_motor must drive its own joint")
         names = [m.sensor(i).name for i in range(m.nsensor)]
-        if tuple(names[:len(GAZE_SENSORS)]) != GAZE_SENSORS or m.nsensordata < 3 * len(GAZE_SENSORS):
-            raise InputFileError(f"MJCF scene: expected the gaze sensors {list(GAZE_SENSORS)} first, "
+        expected = GAZE_SENSORS + LID_SENSORS
+        if tuple(names[:len(expected)]) != expected \
+                or m.nsensordata < 3 * len(GAZE_SENSORS) + len(LID_SENSORS):
+            raise InputFileError(f"MJCF scene: expected the gaze sensors {list(expected)} first, "
                             f"in that order (see mjcf/scene.xml)")
         self.qpos_idx = m.jnt_qposadr[jnt].copy()
         self.dof_idx = m.jnt_dofadr[jnt].copy()

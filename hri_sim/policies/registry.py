@@ -32,7 +32,16 @@ def _mpc(context: PolicyContext) -> GazePolicy:
 
 
 def _mpc_aware(context: PolicyContext) -> GazePolicy:
-    """The expected-cost MPC over the person's gaze chain, switching rate * dt a step."""
+    """The expected-cost MPC over the person's own gaze model (``context.person``): a
+    two-state chain with the person's own two probabilities a step, or, for a person who
+    reacts to the robot or whose dwells matter, their switch probabilities themselves.
+    Without a model (a user's own participant), the chain of their switch rate both ways."""
+    person = context.person
+    if person is not None and (person.reacts or person.dwells):
+        return AwareMPC(context.model, person=person)
+    if person is not None:      # rate * dt looking away, looking back
+        p_stop, p_start = (float(v) for v in person.probability([1, 0], [0, 0], [1, 1]))
+        return AwareMPC(context.model, p_stop=p_stop, p_start=p_start)
     p = context.human_switch_rate * context.model.dt
     return AwareMPC(context.model, p_stop=p, p_start=p)
 

@@ -15,11 +15,12 @@ import numpy as np
 
 from controllers.eye_contact import EyeContactModel
 from controllers.policies import GazePolicy, PolicyContext
-from hri_sim.participants.base import DEFAULT_PARTICIPANT, Participant, make_participant
+from hri_sim.participants.base import Participant, make_participant, model_hazard
 from hri_sim.perception.base import GazePerceiver, perception
 from hri_sim.physics.embodiment import Embodiment, KinematicBody
 from hri_sim.policies.registry import make_policy
 from hri_sim.session.config import SessionConfig
+from hri_sim.session.interaction import Interaction
 
 
 @dataclass
@@ -33,6 +34,11 @@ class SessionParts:
     perceiver: GazePerceiver
     policy: GazePolicy | None
     owns_perceiver: bool
+    robot_gaze_input: str = "commanded"
+
+    def interaction(self) -> Interaction:
+        """A fresh interaction of these parts (one control step at a time)."""
+        return Interaction(self.model, self.human, self.perceiver, self.body, self.robot_gaze_input)
 
 
 def build_session(config: SessionConfig, streams: dict[str, np.random.Generator], *,
@@ -46,12 +52,15 @@ def build_session(config: SessionConfig, streams: dict[str, np.random.Generator]
     perceiver keeps the frames it decided from (for a recording).
     """
     model = config.model()
-    human = make_participant(DEFAULT_PARTICIPANT, config.human, model.dt, streams["human"])
+    parameters = dict(config.participant_parameters)
+    human = make_participant(config.participant, config.human, model.dt, streams["human"],
+                             parameters)
     policy = None
     if with_policy:
         policy = make_policy(config.policy, PolicyContext(
             model=model, rng=streams["policy"], human_switch_rate=config.human.gaze_switch_rate,
-            backend=config.backend, solver=config.solver, deadline_s=config.deadline_s))
+            backend=config.backend, solver=config.solver, deadline_s=config.deadline_s,
+            person=model_hazard(config.participant, config.human, parameters, model.dt)))
     body = body if body is not None else make_body(config, streams["body"])
     world = getattr(body, "world", None)
     if config.appearance != "default" and world is not None:
@@ -61,7 +70,8 @@ def build_session(config: SessionConfig, streams: dict[str, np.random.Generator]
     if perceiver is None:
         perceiver = make_configured_perceiver(config, streams["perception"], world, keep_frames)
     return SessionParts(model=model, human=human, body=body, perceiver=perceiver,
-                        policy=policy, owns_perceiver=owns_perceiver)
+                        policy=policy, owns_perceiver=owns_perceiver,
+                        robot_gaze_input=config.robot_gaze_input)
 
 
 def make_body(config: SessionConfig, rng: np.random.Generator) -> Embodiment:

@@ -5,6 +5,13 @@ A setting acts only where it can (``idle_settings``): a kinematic session has no
 body, the wizard's settings act only on the wizard, the camera's on the camera, the
 MPC backend's on a policy that takes one; a non-default value where it cannot act is
 refused (``refuse_idle_settings``), and ``describe()`` records it as None.
+
+The person is a participant model (``participant``: hri_sim.participants.base
+.PARTICIPANTS, or a user's ``package.module:factory``) with its parameters
+(``participant_parameters``, completed from ``human``'s rates where not given:
+hri_sim.participants.base.resolve_parameters); ``robot_gaze_input`` is the robot gaze
+the interaction's plant takes, the decision or what the person saw of it (which, a
+kinematic session having no body, is the decision: there it is refused).
 """
 
 from __future__ import annotations
@@ -17,6 +24,8 @@ import numpy as np
 from controllers.errors import InvalidInput
 from controllers.eye_contact import EyeContactModel, goal_by_name
 from controllers.eye_contact.mpc import MAX_EXACT_HORIZON
+from hri_sim.participants.base import DEFAULT_PARTICIPANT, resolve_parameters
+from hri_sim.participants.hazard import MODELS
 from hri_sim.participants.markov import HumanTraits
 from hri_sim.perception.base import PERCEPTIONS, perception as perception_kind
 from hri_sim.policies.registry import DEFAULT_POLICY, resolve_factory, takes_backend
@@ -31,7 +40,7 @@ MAX_SECONDS = 86_400.0
 #: camera and frame size); the MPC backend only on a policy that takes one
 #: (hri_sim.policies.registry.takes_backend).
 PHYSICS_SETTINGS = ("scene", "physics_hz", "eyelids", "eye_contact_tolerance_deg", "pd",
-                    "appearance")
+                    "appearance", "robot_gaze_input")
 BACKEND_SETTINGS = ("backend", "solver", "deadline_s")
 #: The command line's flag of a setting (hri-sim session and study).
 FLAGS = {"eye_contact_tolerance_deg": "--tolerance-deg", "eyelids": "--no-eyelids",
@@ -44,6 +53,8 @@ def idle_settings(kinematic: bool, perception: str, policy: str) -> dict[str, st
     if kinematic:
         idle.update(dict.fromkeys(PHYSICS_SETTINGS, "acts only on the physics (not with "
                                                     "--kinematic)"))
+        idle["robot_gaze_input"] = ("acts only on the physics (not with --kinematic): without a "
+                                    "body what the person sees is the command")
     for other in PERCEPTIONS.values():
         if other.name != perception:
             idle.update(dict.fromkeys(other.settings, f"acts only with --perception "
@@ -100,6 +111,12 @@ class SessionConfig:
     # "python" (controllers.pd, the reference); same law, same results to rounding.
     pd: str = "compiled"
     policy: str = DEFAULT_POLICY        # who decides: a built-in or package.module:factory
+    # The person: a participant model and its parameters by name (hri_sim.participants).
+    participant: str = DEFAULT_PARTICIPANT
+    participant_parameters: tuple[tuple[str, float], ...] = ()
+    # The robot gaze the interaction's plant takes: "commanded" (the decision, the
+    # paper's model) or "seen" (what the person saw of it: physics only).
+    robot_gaze_input: str = "commanded"
 
     def __post_init__(self) -> None:
         model = self.model()            # validates goal and horizons
@@ -139,6 +156,13 @@ class SessionConfig:
         if self.pd not in ("compiled", "python"):
             raise InvalidInput(f"pd: expected compiled or python, got {self.pd!r}")
         resolve_factory(self.policy)        # an unknown or unimportable policy fails here
+        given = self.participant_parameters
+        given = dict(given.items() if isinstance(given, dict) else given)
+        object.__setattr__(self, "participant_parameters",
+                           resolve_parameters(self.participant, self.human, given, model.dt))
+        if self.robot_gaze_input not in ("commanded", "seen"):
+            raise InvalidInput(f"robot_gaze_input: expected commanded or seen, got "
+                               f"{self.robot_gaze_input!r}")
         if not 0 < self.eye_contact_tolerance_deg < 90:
             raise InvalidInput(f"eye_contact_tolerance_deg: expected 0..90, got "
                                f"{self.eye_contact_tolerance_deg!r}")
@@ -186,7 +210,14 @@ def _plain_field(config: SessionConfig, name: str) -> dict:
     """A field of ``config`` as the plain values ``describe()`` records, by key."""
     value = getattr(config, name)
     if name == "human":
+        if config.participant in MODELS and config.participant != "markov":
+            # The model's parameters hold its rates (human's were only their defaults).
+            return {"human_p_initially_looking": float(value.p_initially_looking)}
         return {f"human_{f.name}": float(getattr(value, f.name)) for f in fields(value)}
+    if name == "participant_parameters":
+        return {f"human_{key}": float(v) for key, v in value}
+    if name == "participant":       # "participant" is a study's participant id
+        return {"participant_model": value}
     if name == "scene":
         return {name: value or "mjcf/scene.xml"}
     if name == "solver":

@@ -1,9 +1,12 @@
 """Many kinematic sessions of one length in lockstep, vectorised over the sessions.
 
 What ``run_session`` does for one kinematic session with ground-truth perception
-and no deadline (the decision is the gaze; the person's gaze does not depend on
-the robot's), done for S sessions at once: the exact MPC's tabulated evaluation
-with a leading session axis, and the plant step on arrays. The same arithmetic in
+and no deadline (the decision is the gaze), done for S sessions at once: the exact
+MPC's tabulated evaluation with a leading session axis, and the plant step on
+arrays. The person's gaze is either drawn beforehand (``human_gaze``: the Markov
+person, who does not react to the robot) or, for people of any built-in participant
+model, step by step beside the robot's (``PeopleBatch``: each reacts to the robot's
+decision of the step before, which is what a kinematic session's person sees). The same arithmetic in
 the same order as controllers/eye_contact/exact.py and plant.py, so the decisions
 are the same (tests/test_kinematic_batch.py checks them against run_session);
 a solve with a staring tie (d = z) goes to the exact solver itself, as there.
@@ -20,6 +23,7 @@ from controllers.errors import InvalidInput
 from controllers.eye_contact import EyeContactModel, SolveInput
 from controllers.eye_contact.exact import ExactMPC
 from controllers.eye_contact.mpc import TIE_TOLERANCE
+from hri_sim.participants.hazard import SwitchHazard
 from hri_sim.participants.markov import HumanTraits
 from hri_sim.infra.randomness import independent_streams
 
@@ -44,14 +48,21 @@ def gaze_statistics(u: np.ndarray, dt: float) -> dict[str, np.ndarray]:
             "switches_per_min": u[..., 4].sum(axis=-1) / minutes}
 
 
+def _person_draws(seeds: list[int], steps: int) -> np.ndarray:
+    """(S, K) the uniform numbers each session's person draws from its stream of the
+    session seed, one a step (a Generator's random(n) is n successive random() draws)."""
+    draws = np.empty((len(seeds), steps))
+    for s, seed in enumerate(seeds):
+        draws[s] = independent_streams(seed, ("human", "body", "perception"))["human"].random(steps)
+    return draws
+
+
 def human_gaze(traits: list[HumanTraits], seeds: list[int], steps: int, dt: float) -> np.ndarray:
     """(S, K) each session's true gaze, as run_session's SyntheticHuman draws it from the
     session seed: one uniform for the initial gaze, then one a step from the second step
-    on (a Generator's random(n) is n successive random() draws), vectorised over sessions."""
+    on, vectorised over sessions."""
     S = len(seeds)
-    draws = np.empty((S, steps))
-    for s, seed in enumerate(seeds):
-        draws[s] = independent_streams(seed, ("human", "body", "perception"))["human"].random(steps)
+    draws = _person_draws(seeds, steps)
     # rate * dt exactly as SyntheticHuman computes it.
     p_away = np.array([t.look_away_rate * dt for t in traits])
     p_back = np.array([t.look_back_rate * dt for t in traits])
@@ -65,6 +76,32 @@ def human_gaze(traits: list[HumanTraits], seeds: list[int], steps: int, dt: floa
         looking = np.where(flip, 1 - looking, looking).astype(np.int8)
         out[:, k] = looking
     return out
+
+
+class PeopleBatch:
+    """S people of built-in participant models (each a hri_sim.participants.hazard
+    .SwitchHazard), stepped in lockstep as run_session's people step: one uniform a step
+    from the session seed's stream (the first for the initial gaze), a switch where it
+    falls below the step's probability, which is read from the same tables."""
+
+    def __init__(self, hazards: list[SwitchHazard], p_initially_looking, seeds: list[int],
+                 steps: int):
+        self.draws = _person_draws(seeds, steps)
+        width = steps if any(h.dwells for h in hazards) else 1
+        self.table = np.stack([np.broadcast_to(h.table(width)[:, :, :width], (2, 2, width))
+                               for h in hazards])
+        self._rows = np.arange(len(seeds))
+        self.looking = (self.draws[:, 0] < np.asarray(p_initially_looking, dtype=float)).astype(np.int64)
+        self.dwell = np.ones(len(seeds), dtype=np.int64)
+
+    def step(self, k: int, robot_seen: np.ndarray) -> np.ndarray:
+        """The gaze of step k >= 1, given what each person saw of the robot in step k - 1."""
+        index = np.minimum(self.dwell, self.table.shape[3]) - 1
+        p = self.table[self._rows, self.looking, robot_seen, index]
+        flip = self.draws[:, k] < p
+        self.looking = np.where(flip, 1 - self.looking, self.looking)
+        self.dwell = np.where(flip, 1, self.dwell + 1)
+        return self.looking
 
 
 CHUNK = 32         # sessions per vectorised solve: the fastest of 16..200 on the dev machine
@@ -135,9 +172,13 @@ class BatchExactMPC:
         return plans
 
 
-def run_batch(model: EyeContactModel, gaze: np.ndarray) -> BatchResult:
-    """Kinematic sessions of the MPC in the loop, one per row of ``gaze`` (S, K)."""
-    S, K = gaze.shape
+def run_batch(model: EyeContactModel, gaze: np.ndarray | None = None, *,
+              people: PeopleBatch | None = None) -> BatchResult:
+    """Kinematic sessions of the MPC in the loop, one per row of ``gaze`` (S, K), or one
+    per person of ``people`` (their gaze drawn as the sessions run)."""
+    if (gaze is None) == (people is None):
+        raise InvalidInput("run_batch: give the gaze or the people, one of them")
+    S, K = gaze.shape if gaze is not None else people.draws.shape
     M, dt = model.control_horizon, model.dt
     mpc = BatchExactMPC(model)
     A, B = model.A, model.B
@@ -151,8 +192,12 @@ def run_batch(model: EyeContactModel, gaze: np.ndarray) -> BatchResult:
     for k in range(K):
         if k % M == 0:
             plan = mpc.solve(x[:, 0], x[:, 1], d, z, prev_u[:, 1], prev_u[:, 4])[:, :M]
-        g, h = plan[:, k % M], gaze[:, k].astype(np.int64)
         previous = prev_u[:, 0]
+        if gaze is not None:
+            h = gaze[:, k].astype(np.int64)
+        else:           # the person saw the decision of the step before
+            h = people.looking if k == 0 else people.step(k, previous)
+        g = plan[:, k % M]
         switched = (previous != g).astype(np.int64)
         d = previous * (d + dt)
         z = model.m_z * x[:, 0] + model.b_z

@@ -22,7 +22,8 @@ SESSION_FIELDS = ("goal", "policy", "seed", "seconds", "physics_hz", "kinematic"
                   "eyelids", "perception", "perception_camera", "appearance",
                   "human_gaze_switch_rate", "human_look_away_rate", "human_look_back_rate",
                   "wizard_delay_steps", "wizard_error", "horizon", "control_horizon",
-                  "eye_contact_tolerance_deg", "scene", "solver", "model_changes")
+                  "eye_contact_tolerance_deg", "scene", "solver", "model_changes",
+                  "participant_model", "robot_gaze_input")
 #: What a summary says of a rendered recording (its frames depend on them).
 RENDER_FIELDS = ("fps", "width", "height")
 
@@ -37,6 +38,9 @@ def session_fields(values) -> dict:
     did not act on the session is None (describe()'s null, or a recording's missing
     property: Rerun keeps no null)."""
     out = {k: values.get(k) for k in SESSION_FIELDS}
+    # The participant model's own parameters (human_<name>), after the fields above.
+    out.update({k: v for k, v in values.items() if k.startswith("human_") and k not in out
+                and k != "human_p_initially_looking"})
     if isinstance(out.get("seed"), str):
         out["seed"] = int(out["seed"])     # recorded as text: a seed of any size, exactly
     if values.get("render"):
