@@ -213,12 +213,13 @@ def _fitted_rates_are_the_table(box, run, block):
         assert [f"{log['mean_look_s']:.1f}", f"{log['mean_away_s']:.1f}"] == [dwell_look, dwell_away], name
     population = fitted["population"]
     (va, cab), (_, vb) = population["log_cov"]
-    median = population["median_rates"]
+    median = population["medians"]
     shown = (f"median look-away {median['look_away_rate']:.3f} /s, look-back "
-             f"{median['look_back_rate']:.3f} /s, log-SDs {math.sqrt(va):.2f}\nand "
+             f"{median['look_back_rate']:.3f} /s, log-SDs {math.sqrt(va):.2f} and "
              f"{math.sqrt(vb):.2f}, correlation of the log-rates {cab / math.sqrt(va * vb):.2f}")
-    assert shown in page
-    assert box.json("tests/fixtures/mpc_hri_2016/population.json")["format"] == "hri-sim population/1"
+    assert shown in " ".join(page.split())
+    written = box.json("tests/fixtures/mpc_hri_2016/population.json")
+    assert (written["format"], written["model"]) == ("hri-sim population/2", "markov")
 
 
 def _validate_writes_its_files(box, run, block):
