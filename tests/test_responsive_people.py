@@ -21,6 +21,9 @@ from hri_sim.session.statistics import TIMING_FIELDS
 from tests.cli import in_process
 from tests.conftest import REPO
 
+#: Many kinematic sessions and in-process studies: left out by `make test-fast`.
+pytestmark = pytest.mark.slow
+
 DT = 1 / 3
 LOGS = REPO / "tests" / "fixtures" / "mpc_hri_2016"
 REACTIVE = dict(away_rate_robot_looking=1.2, away_rate_robot_away=0.2,
