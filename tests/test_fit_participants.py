@@ -193,3 +193,32 @@ def test_the_paper_population_is_the_default_and_named(tmp_path):
                      "--workers", "1", "--population", "paper", "--out", str(tmp_path / "s"))
     assert run.returncode == 0, run.stderr
     assert "the paper's: one symmetric gaze switch rate" in (tmp_path / "s" / "report.md").read_text()
+
+
+def test_a_reactive_fit_gives_the_four_rates_with_intervals_and_the_test_against_markov():
+    logs = [str(p) for p in REGULAR_LOGS if "18-24-48" in p.name or "12-56-23" in p.name
+            or "13-3-37" in p.name]
+    run = in_process("fit-participants", *logs, "--model", "reactive", "--json")
+    assert run.returncode == 0, run.stderr
+    doc = json.loads(run.stdout)
+    by_name = {log["source"].rsplit("_", 1)[-1]: log for log in doc["logs"]}
+    reactive = by_name["18-24-48.txt"]["models"]["reactive"]
+    for name in ("away_rate_robot_looking", "away_rate_robot_away", "back_rate_robot_looking",
+                 "back_rate_robot_away"):
+        estimate = reactive["parameters"][name]
+        low, high = estimate["ci95"]
+        assert low <= estimate["value"] <= high
+        # Per second: the per-step ML probability over dt.
+        assert estimate["value"] == pytest.approx(estimate["switches"] / estimate["at_risk_steps"] * 3)
+    [test] = [t for t in reactive["tests"] if t["against"] == "markov"]
+    assert test["df"] == 2 and test["p"] == pytest.approx(0.0498, abs=1e-4)
+
+
+def test_a_population_file_of_the_first_format_still_reads(tmp_path):
+    path = tmp_path / "population.json"
+    path.write_text(json.dumps({
+        "format": "hri-sim population/1", "median_rates": {"look_away_rate": 0.26, "look_back_rate": 0.19},
+        "log_cov": [[0.14, 0.07], [0.07, 0.3]], "clip": [0.01, 3.0],
+        "fitted_from": [{"log": "a.txt"}, {"log": "b.txt"}, {"log": "c.txt"}]}))
+    population = load_population(str(path))
+    assert population.model == "markov" and population.median_rates == (0.26, 0.19)

@@ -91,9 +91,9 @@ def compare(fitted: list[LogFits], models: list[GazeModel]) -> dict:
                 continue
             entry[name] = {**fit.as_dict(),
                            "held_out_log_likelihood": held[name][i] if held else None,
-                           "tests": [lr_test(f.fits[small], fit) for small, large in NESTED
-                                     if large == name and small in f.fits
-                                     and not isinstance(f.fits[small], str)]}
+                           "tests": [lr_test(nested, fit) for small, large in NESTED
+                                     if large == name
+                                     and (nested := _nested_fit(f, small)) is not None]}
         per_log.append({"log": f.data.source, "transitions": f.data.count, "models": entry})
     pooled_fits = {}
     for model in models:
@@ -103,6 +103,19 @@ def compare(fitted: list[LogFits], models: list[GazeModel]) -> dict:
             pooled_fits[model.name] = {"error": str(exc)}
     return {"models": names, "logs": per_log, "pooled": pooled_fits,
             "all_logs": _over_all_logs(fitted, names, held)}
+
+
+def _nested_fit(fitted: LogFits, name: str) -> ModelFit | None:
+    """The log's fit of a smaller model, fitted here where it was not asked for (a
+    model's tests are against every model it nests: reactive's against markov, 2 df);
+    None where the log does not identify it."""
+    fit = fitted.fits.get(name)
+    if fit is None:
+        try:
+            fit = fit_model(MODELS[name], fitted.data)
+        except NotFittable:
+            return None
+    return None if isinstance(fit, str) else fit
 
 
 def _over_all_logs(fitted: list[LogFits], names: list[str], held: dict) -> dict:
