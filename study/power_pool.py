@@ -78,8 +78,10 @@ def path(plan: PowerPlan) -> str:
 
 
 def _batched(plan: PowerPlan, arm: PowerArm) -> bool:
-    """kinematic_batch runs the paper's MPC (exact) with a Markov person and the truth."""
-    return plan.kinematic and arm.policy == "mpc" and plan.participant == "markov"
+    """kinematic_batch runs the paper's MPC (exact) with a Markov person and the truth
+    (a population fitted with another model: its people run as a study runs them)."""
+    return (plan.kinematic and arm.policy == "mpc" and plan.participant == "markov"
+            and plan.population.model == "markov")
 
 
 def chunk_jobs(plan: PowerPlan, people: list[list[dict]]) -> list[tuple]:

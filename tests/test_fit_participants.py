@@ -6,7 +6,7 @@ import json
 import numpy as np
 import pytest
 
-from hri_sim.participants.fitting import NotFittable, fit_gaze, fit_log, poisson_rate
+from hri_sim.participants.fitting import NotFittable, bernoulli_rate, fit_gaze, fit_log
 from hri_sim.participants.markov import HumanTraits, SyntheticHuman
 from study.population import fit_population, load_population, population_document
 from tests.cli import in_process
@@ -28,10 +28,12 @@ def test_the_rates_are_switches_over_time_at_risk():
     assert fit.mean_away_s == 1.5 and fit.mean_look_s == 1.0      # the complete runs only
 
 
-def test_the_interval_is_the_exact_poisson_interval():
-    # Garwood's interval for 10 events in unit time: 4.795..18.390 (standard tables).
-    estimate = poisson_rate(10, 2.0)
-    assert estimate.ci95 == pytest.approx((4.7954 / 2, 18.3904 / 2), abs=1e-3)
+def test_the_interval_is_the_exact_binomial_interval():
+    # Clopper-Pearson for 10 of 40 trials: 0.1269..0.4119 (standard tables); at dt = 0.5 s
+    # the rate is the per-step probability over dt.
+    estimate = bernoulli_rate(10, 40, 0.5)
+    assert estimate.rate == 0.5 and estimate.at_risk_s == 20.0
+    assert estimate.ci95 == pytest.approx((0.1269 / 0.5, 0.4119 / 0.5), abs=1e-3)
 
 
 @pytest.mark.parametrize("away, back", [(0.15, 0.45), (0.5, 0.2)])
@@ -144,8 +146,8 @@ def write_population(path, **changes):
 @pytest.mark.parametrize("content, message", [
     (None, "no such file"), ("{not json", "not JSON"), ('{"format": "other/1"}', "format"),
     ("[1, 2]", "format"),
-    ({"median_rates": {"look_away_rate": 0.0, "look_back_rate": 0.2}}, "positive"),
-    ({"median_rates": {"look_away_rate": 0.2, "look_back_rate": -1}}, "positive"),
+    ({"medians": {"look_away_rate": 0.0, "look_back_rate": 0.2}}, "positive"),
+    ({"medians": {"look_away_rate": 0.2, "look_back_rate": -1}}, "positive"),
     ({"clip": [0.0, 3.0]}, "clip"),
     ({"log_cov": [[1.0, 2.0], [2.0, 1.0]]}, "semi-definite"),
     ({"log_cov": "x"}, "malformed"),
@@ -191,3 +193,32 @@ def test_the_paper_population_is_the_default_and_named(tmp_path):
                      "--workers", "1", "--population", "paper", "--out", str(tmp_path / "s"))
     assert run.returncode == 0, run.stderr
     assert "the paper's: one symmetric gaze switch rate" in (tmp_path / "s" / "report.md").read_text()
+
+
+def test_a_reactive_fit_gives_the_four_rates_with_intervals_and_the_test_against_markov():
+    logs = [str(p) for p in REGULAR_LOGS if "18-24-48" in p.name or "12-56-23" in p.name
+            or "13-3-37" in p.name]
+    run = in_process("fit-participants", *logs, "--model", "reactive", "--json")
+    assert run.returncode == 0, run.stderr
+    doc = json.loads(run.stdout)
+    by_name = {log["source"].rsplit("_", 1)[-1]: log for log in doc["logs"]}
+    reactive = by_name["18-24-48.txt"]["models"]["reactive"]
+    for name in ("away_rate_robot_looking", "away_rate_robot_away", "back_rate_robot_looking",
+                 "back_rate_robot_away"):
+        estimate = reactive["parameters"][name]
+        low, high = estimate["ci95"]
+        assert low <= estimate["value"] <= high
+        # Per second: the per-step ML probability over dt.
+        assert estimate["value"] == pytest.approx(estimate["switches"] / estimate["at_risk_steps"] * 3)
+    [test] = [t for t in reactive["tests"] if t["against"] == "markov"]
+    assert test["df"] == 2 and test["p"] == pytest.approx(0.0498, abs=1e-4)
+
+
+def test_a_population_file_of_the_first_format_still_reads(tmp_path):
+    path = tmp_path / "population.json"
+    path.write_text(json.dumps({
+        "format": "hri-sim population/1", "median_rates": {"look_away_rate": 0.26, "look_back_rate": 0.19},
+        "log_cov": [[0.14, 0.07], [0.07, 0.3]], "clip": [0.01, 3.0],
+        "fitted_from": [{"log": "a.txt"}, {"log": "b.txt"}, {"log": "c.txt"}]}))
+    population = load_population(str(path))
+    assert population.model == "markov" and population.median_rates == (0.26, 0.19)
