@@ -15,7 +15,6 @@ with the steps it completed; one that answers with an error raises its RobotErro
 
 from __future__ import annotations
 
-import math
 import time
 
 import numpy as np

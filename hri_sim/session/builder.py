@@ -54,9 +54,10 @@ def build_session(config: SessionConfig, streams: dict[str, np.random.Generator]
     perceiver keeps the frames it decided from (for a recording).
     """
     model = config.model()
+    parameters = dict(config.participant_parameters)
     if human is None:
         human = make_participant(config.participant, config.human, model.dt, streams["human"],
-                                 dict(config.participant_parameters))
+                                 parameters)
     policy = None
     if with_policy:
         policy = make_policy(config.policy, PolicyContext(
