@@ -49,7 +49,8 @@ def add_parser(sub) -> None:
     choices = "; ".join(f"{name}: {text}" for name, text in ROBOT_PERCEPTIONS.items())
     flags.add(p, "robot", "robot-url", "goal", "seconds", "seed", "policy", "person-position",
               "perception", "camera-fov-deg", "perception-size", "tolerance-deg",
-              "human-rate", "human-away-rate", "human-back-rate", "backend", "solver",
+              "human-rate", "human-away-rate", "human-back-rate", "participant",
+              "participant-parameters", "backend", "solver",
               seconds={"help": "session length, in real time (default: %(default)s)"},
               perception={"choices": None, "type": _perception, "default": "synthetic",
                           "metavar": "KIND", "help": f"who tells the robot the person's gaze: "
