@@ -9,7 +9,9 @@ vertical eye movements, about one degree per degree (Becker & Fuchs 1988,
 
 One ``Eyelids`` per head. Its blink schedule is drawn lazily, in time order, from
 its own generator, so the same seed gives the same blinks however the schedule
-is queried. ``enabled=False`` is the paper's robot with its eyelid motors lost:
+is queried. A gaze shift can add a blink to it (``evoke``: the gaze-evoked blinks of
+Evinger et al. 1994, controllers.main_sequence); the spontaneous ones are drawn as
+they would be without it. ``enabled=False`` is the paper's robot with its eyelid motors lost:
 the lids hold their rest angle, no blinks, no following.
 """
 
@@ -79,6 +81,7 @@ class Eyelids:
         self._blinks: list[Blink] = []
         self._onsets: list[float] = []   # the blinks' onsets, for bisection
         self._next_onset = self._interval()  # the first blink comes after one interval
+        self._longest = self.duration_range[1]   # the longest blink in the schedule
 
     def _interval(self) -> float:
         mean = 60.0 / self.rate_per_min
@@ -92,6 +95,28 @@ class Eyelids:
             self._onsets.append(onset)
             # No blink starts before the previous one has ended.
             self._next_onset = onset + max(self._interval(), duration)
+
+    def evoke(self, onset: float, duration: float) -> bool:
+        """Add a blink at ``onset`` lasting ``duration`` s (one that comes with a gaze
+        shift), unless another blink is on then; whether it was added. The spontaneous
+        blinks are drawn exactly as without it."""
+        if not (np.isfinite(onset) and np.isfinite(duration) and duration > 0):
+            raise InvalidInput(f"evoked blink: expected a finite onset and a duration > 0, "
+                               f"found {onset!r}, {duration!r}")
+        if not self.enabled:
+            return False
+        self._extend(onset + duration)       # every blink that could overlap is drawn
+        first = bisect.bisect_left(self._onsets, onset - self._longest)
+        for b in self._blinks[first:]:
+            if b.onset > onset + duration:
+                break
+            if b.onset + b.duration >= onset:
+                return False
+        i = bisect.bisect_right(self._onsets, onset)
+        self._blinks.insert(i, Blink(float(onset), float(duration)))
+        self._onsets.insert(i, float(onset))
+        self._longest = max(self._longest, float(duration))
+        return True
 
     def blinks(self, t_end: float) -> list[Blink]:
         """All blinks with onset up to t_end (s); empty when disabled."""
@@ -115,7 +140,7 @@ class Eyelids:
         t_min = float(times.min())
         # Onsets are in time order: start at the first blink that can still be on at
         # t_min (none lasts longer than the longest duration), stop past t_max.
-        first = bisect.bisect_left(self._onsets, t_min - self.duration_range[1])
+        first = bisect.bisect_left(self._onsets, t_min - self._longest)
         for b in self._blinks[first:]:
             if b.onset > t_max:
                 break
@@ -134,7 +159,8 @@ class Eyelids:
     def targets(self, times: np.ndarray, eye_tilt: np.ndarray | float) -> np.ndarray:
         """(len(times), n_lids) lid angle targets at each time for the eyes' tilt targets.
 
-        eye_tilt: each lid's eye tilt target (rad, up positive), scalar or (n_lids,).
+        eye_tilt: each lid's eye tilt target (rad, up positive), scalar or (n_lids,), or
+        (len(times), n_lids) for targets that move within the step.
         With the lids enabled: open = rest - tilt_gain * eye_tilt, then each blink
         moves them towards ``closed``. Disabled: ``rest`` always.
         """
@@ -142,6 +168,12 @@ class Eyelids:
         if not self.enabled:
             return np.full((times.size, self.n_lids), self.rest)
         tilt = np.asarray(eye_tilt, dtype=float)
+        if tilt.ndim == 2:
+            if tilt.shape != (times.size, self.n_lids):
+                raise InvalidInput(f"eye_tilt: expected ({times.size}, {self.n_lids}) rows, "
+                                   f"found {tilt.shape}")
+            open_ = np.clip(self.rest - self.tilt_gain * tilt, *LID_RANGE)
+            return open_ + self.closure(times)[:, None] * (self.closed - open_)
         if tilt.shape != (self.n_lids,):
             tilt = np.broadcast_to(tilt, (self.n_lids,))
         # np.clip, written out (this runs once a control step)

@@ -39,7 +39,8 @@ RATE_LOG_SD = 0.35
 RATE_CLIP = (0.05, 0.8)
 MIN_SECONDS, MAX_SECONDS = 1.0, 86_400.0     # a session of at least three control steps
 SESSION_OPTIONS = ("scene", "wizard_delay_steps", "wizard_error", "eyelids",
-                   "eye_contact_tolerance_deg", "physics_hz", "backend", "perception_camera")
+                   "eye_contact_tolerance_deg", "physics_hz", "backend", "perception_camera",
+                   "motion")
 
 #: One of a participant's paired sessions: (policy, perception).
 Arm = tuple[str, str]
@@ -62,6 +63,7 @@ class StudyDesign:
     physics_hz: int = 600
     backend: str = "exact"
     perception_camera: str = "shoulder"     # the camera of the camera perception
+    motion: str = "step"                    # how the head moves (controllers.motion)
     # Paired within each participant (the same seed, so the same person's gaze): every
     # participant's session runs once per policy and perception (``arms``).
     policies: tuple[str, ...] = ("mpc",)
@@ -137,10 +139,13 @@ class StudyDesign:
     def as_record(self) -> dict:
         """The design as plain values, a session option that acts on none of the
         study's sessions as None (recorded_options); a study without the perception
-        dimension is described (and fingerprinted) without it, as before it existed."""
+        dimension is described (and fingerprinted) without it, as before it existed,
+        and so is a study with the step motion."""
         fields = {**asdict(self), **self.recorded_options()}
         if self.perceptions == ("truth",) and self.perception_camera == "shoulder":
             del fields["perceptions"], fields["perception_camera"]
+        if self.motion == "step":
+            del fields["motion"]
         return fields
 
     def fingerprint(self) -> str:

@@ -175,6 +175,8 @@ def read_row(path: Path, p: Participant, arm: Arm, design: StudyDesign) -> tuple
     from hri_sim.session.statistics import session_fields
     expected = {"participant": p.id, **session_fields(config.describe())}
     expected["condition"] = expected.pop("goal")
+    if "motion" not in row and expected.get("motion") == "step":
+        del expected["motion"]              # a row from before the motion layer: step
     wrong = [k for k, v in expected.items() if k not in row or row[k] != v]
     if wrong:
         return None, (f"is not this study's session of {p.id} ({wrong[0]}: "

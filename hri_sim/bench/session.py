@@ -13,6 +13,11 @@ the render workers' CPU time (Linux: from /proc), so that the wall time on an id
 machine can be told: at least the session's CPU, and at least the sum over the
 cores.
 
+With ``--motion both``, each seed runs with the step and the human motion
+(controllers.motion), interleaved, with one PD (compiled unless ``--pd python``),
+and the human motion's cost is reported as the ratio of the medians; ``--motion
+human`` runs every session with it.
+
 With ``--connect`` (and ``--render``), each seed runs twice, interleaved: recorded
 only, and recorded while streaming live (hri_sim.recording.live) to a Rerun gRPC receiver the
 benchmark starts itself (the `rerun` this environment installed, ``--save``-ing what
@@ -38,25 +43,32 @@ PD_MODES = {"both": ("compiled", "python"), "compiled": ("compiled",), "python":
 
 def run(seconds: float = 90.0, runs: int = 5, kinematic: bool = False, goal: str = "connection",
         render: bool = False, pd: str | None = None, out=print, perception: str = "truth",
-        perception_camera: str = "shoulder", connect: bool = False) -> dict:
-    """pd: "both" (default without rendering), "compiled" (default with it) or "python"."""
+        perception_camera: str = "shoulder", connect: bool = False, motion: str = "step") -> dict:
+    """pd: "both" (default without rendering), "compiled" (default with it) or "python";
+    motion: "step", "human" or "both" (the two side by side)."""
     from hri_sim.recording.recorder import RecordingOptions, SessionRecorder
     from hri_sim.commands.inspect import inspect_recording
     from hri_sim.session import SessionConfig, run_session
     out(f"machine: {describe_machine()}")
     mode = "kinematic" if kinematic else "physics"
     what = "recorded, 3 cameras at 10 fps 320x240" if render else "no recording"
-    pd = pd or ("compiled" if render or perception == "camera" else "both")
-    modes = ("python",) if kinematic else PD_MODES[pd]
+    motions = motion == "both"
+    if motions and (pd == "both" or kinematic):
+        from hri_sim.commands.errors import UserError
+        raise UserError("--motion both: compares the motions of the physics with one PD; "
+                        + ("not with --kinematic" if kinematic else "give --pd compiled or --pd python"))
+    pd = pd or ("compiled" if render or perception == "camera" or motions else "both")
+    modes = ("python",) if kinematic else ("step", "human") if motions else PD_MODES[pd]
     if connect:
         if not render:
             from hri_sim.commands.errors import UserError
             raise UserError("--connect: streams a recording; give --render too")
         modes = ("recorded", "streamed")
     seen = perception if perception != "camera" else f"camera ({perception_camera})"
+    pds = pd if connect or motions else ' and '.join(modes)
     out(f"{runs} sessions of {seconds:g} s simulated, goal {goal}, {mode}, {what}, "
         f"perception {seen}, seeds 0..{runs - 1}"
-        + ("" if kinematic else f", PD {pd if connect else ' and '.join(modes)}"))
+        + ("" if kinematic else f", PD {pds}, motion {' and '.join(modes) if motions else motion}"))
     walls: dict[str, list[float]] = {m: [] for m in modes}
     cpus: dict[str, list[float]] = {m: [] for m in modes}
     render_cpus: list[float] = []
@@ -79,7 +91,8 @@ def run(seconds: float = 90.0, runs: int = 5, kinematic: bool = False, goal: str
 
         def config_for(seconds: float, seed: int, m: str) -> SessionConfig:
             # The PD and the camera act only on the physics and the camera's perception.
-            pd_of = {} if kinematic else {"pd": pd if connect else m}
+            pd_of = {} if kinematic else {"pd": pd if connect or motions else m,
+                                          "motion": m if motions else motion}
             camera = {"perception_camera": perception_camera} if perception == "camera" else {}
             return SessionConfig(goal=goal, seconds=seconds, seed=seed, kinematic=kinematic,
                                  perception=perception, **pd_of, **camera)
@@ -98,7 +111,8 @@ def run(seconds: float = 90.0, runs: int = 5, kinematic: bool = False, goal: str
             cpus[m].append(time.process_time() - c0)
             wall = walls[m][-1]
             label = f", {m}" if connect else "" if kinematic else f", {session.pd} PD" + (
-                f" (fell back: {session.pd_fallback})" if session.pd_fallback else "")
+                f" (fell back: {session.pd_fallback})" if session.pd_fallback else "") + (
+                f", {m} motion" if motions else "")
             line = (f"  seed {seed}{label}: {wall:.3f} s wall, {seconds / wall:.1f}x real time, "
                     f"{cpus[m][-1]:.3f} s CPU")
             if perception == "camera":
@@ -124,7 +138,8 @@ def run(seconds: float = 90.0, runs: int = 5, kinematic: bool = False, goal: str
     medians = {m: float(np.median(w)) for m, w in walls.items()}
     cpu = {m: float(np.median(c)) for m, c in cpus.items()}
     for m, median in medians.items():
-        label = f" ({m})" if connect else "" if kinematic else f" ({m} PD)"
+        label = f" ({m})" if connect else "" if kinematic else f" ({m} motion)" if motions \
+            else f" ({m} PD)"
         out(f"median{label}: {median:.3f} s wall for {seconds:g} s simulated = "
             f"{seconds / median:.1f}x real time; {cpu[m]:.3f} s CPU = {seconds / cpu[m]:.1f}x "
             f"real time a core")
@@ -141,6 +156,11 @@ def run(seconds: float = 90.0, runs: int = 5, kinematic: bool = False, goal: str
             f"({seconds / medians['recorded']:.2f}x -> {seconds / medians['streamed']:.2f}x; "
             f"median CPU {cpu['recorded']:.2f} s -> {cpu['streamed']:.2f} s); the receiver "
             f"used {receiver_cpu:.2f} s CPU in all")
+    elif motions:
+        result["motion_cost"] = medians["human"] / medians["step"] - 1
+        result["motion_cpu_cost"] = cpu["human"] / cpu["step"] - 1
+        out(f"human motion / step motion: {result['motion_cost']:+.1%} wall time, "
+            f"{result['motion_cpu_cost']:+.1%} CPU time (ratios of the medians)")
     elif len(medians) == 2:
         result["speedup"] = medians["python"] / medians["compiled"]
         result["cpu_speedup"] = cpu["python"] / cpu["compiled"]

@@ -19,7 +19,15 @@ def _bench_session(args) -> int:
     from hri_sim.bench import session
     session.run(seconds=args.seconds, runs=args.runs, kinematic=args.kinematic, goal=args.goal,
                 render=args.render, pd=args.pd, perception=args.perception,
-                perception_camera=args.perception_camera, connect=args.connect)
+                perception_camera=args.perception_camera, connect=args.connect,
+                motion=args.motion)
+    return 0
+
+
+def _bench_motion(args) -> int:
+    from hri_sim.bench import motion
+    motion.run(seconds=args.seconds, runs=args.runs, motion=args.motion, as_json=args.json,
+               out_dir=args.out if args.out is not None else ".")
     return 0
 
 
@@ -78,10 +86,27 @@ def add_parser(sub) -> None:
                    help="the PD of the physics: both side by side (default without --render), "
                         "compiled (default with it), or python (the reference)")
     flags.add(s, "perception", "perception-camera")
+    s.add_argument("--motion", choices=("step", "human", "both"), default="step",
+                   help="how the head moves (hri-sim session --motion), or both side by side "
+                        "with one PD, to measure what the human motion costs (default: "
+                        "%(default)s)")
     s.add_argument("--connect", action="store_true",
                    help="with --render: each seed also streamed live to a Rerun receiver the "
                         "benchmark starts, against the recorded-only session")
     s.set_defaults(run=_bench_session)
+
+    mo = targets.add_parser("motion", help="the head's gaze shifts against the human main "
+                                           "sequence: table, motion.png, --json")
+    flags.add(mo, "seconds", "out", seconds={"default": 60.0, "help": "simulated seconds per "
+                                             "session (default: %(default)s)"},
+              out={"help": "folder of motion.png and motion.svg (default: the current one)"})
+    mo.add_argument("--runs", type=flags.int_in(1, 1000), default=3,
+                    help="sessions per motion, seeds 0..runs-1 (default: %(default)s)")
+    mo.add_argument("--motion", choices=("step", "human", "both"), default="both",
+                    help="the motions measured (default: %(default)s)")
+    mo.add_argument("--json", action="store_true",
+                    help="every detected shift as JSON on stdout, instead of the table")
+    mo.set_defaults(run=_bench_motion)
 
     pc = targets.add_parser("perception", help="single-frame camera perception: accuracy, time a frame")
     pc.add_argument("--poses", type=flags.int_in(2, 100_000), default=100,

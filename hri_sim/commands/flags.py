@@ -16,6 +16,7 @@ import re
 from pathlib import Path
 
 from controllers.eye_contact.model import GOALS
+from controllers.motion import DEFAULT_MOTION, MOTIONS
 from hri_sim.perception.base import PERCEPTIONS
 from hri_sim.perception.camera import PERCEPTION_CAMERAS
 
@@ -125,6 +126,11 @@ def _flags() -> dict[str, tuple[tuple[str, ...], dict]]:
                                help="the joints' PD: compiled, run inside MuJoCo's stepping, or "
                                     "python, the reference (same results, slower) (default: "
                                     "%(default)s)")),
+        "motion": (("--motion",), dict(
+            choices=tuple(MOTIONS), default=DEFAULT_MOTION,
+            help="how the head moves to its gaze targets: "
+                 + "; ".join(f"{name}, {what}" for name, what in MOTIONS.items())
+                 + " (default: %(default)s)")),
         "appearance": (("--appearance",), dict(choices=("default", "varied"), default="default",
                                                help="the mannequin's colours and the light: the "
                                                     "scene's, or a preset drawn with the seed "
@@ -189,7 +195,7 @@ def add(parser, *names: str, **changes: dict) -> None:
 #: SessionConfig fields by the attribute of the flag that sets them.
 SESSION_FLAGS = {"goal": "goal", "seconds": "seconds", "seed": "seed", "policy": "policy",
                  "kinematic": "kinematic", "physics_hz": "physics_hz", "scene": "scene",
-                 "pd": "pd", "appearance": "appearance", "backend": "backend",
+                 "pd": "pd", "appearance": "appearance", "motion": "motion", "backend": "backend",
                  "solver": "solver", "tolerance_deg": "eye_contact_tolerance_deg",
                  "perception": "perception", "perception_camera": "perception_camera",
                  "perception_size": "perception_size",

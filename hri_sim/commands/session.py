@@ -44,7 +44,7 @@ def add_parser(sub) -> None:
     flags.add(p, "goal", "seconds", "seed", "policy", "kinematic", "physics-hz",
               "human-rate", "human-away-rate", "human-back-rate", "no-eyelids",
               "tolerance-deg", "perception", "perception-camera", "perception-size",
-              "appearance", "wizard-delay-steps", "wizard-error", "scene", "pd", "backend",
+              "appearance", "motion", "wizard-delay-steps", "wizard-error", "scene", "pd", "backend",
               "solver", seed={"help": "the one seed of the session (default: %(default)s)"})
     r = p.add_argument_group("recording")
     r.add_argument("--no-render", action="store_true",

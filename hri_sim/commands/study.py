@@ -57,6 +57,7 @@ def add_parser(sub) -> None:
     # flags of `hri-sim session`).
     flags.add(p, "kinematic", "scene", "perception", "wizard-delay-steps", "wizard-error",
               "perception-camera", "no-eyelids", "tolerance-deg", "physics-hz", "backend",
+              "motion",
               kinematic={"help": "sessions without physics"},
               perception={"default": None},      # None: truth, unless --perceptions
               perception_camera={"help": "the camera of the camera perception (default: "

@@ -4,7 +4,11 @@
 feed-forward ``qfrc_bias - qfrc_gravcomp`` of the actuated dofs, per-step lid
 targets) to the compiled control callback of ``hri_sim.physics.pd_kernel``; ``step``
 then advances n physics steps in one call into MuJoCo, the callback writing the
-torques and copying the sensors of every step into the caller's record rows.
+torques and copying the sensors of every step into the caller's record rows. The
+kernel sets the targets of the joints its index array names from one row a step: the
+lids by default; ``step(..., rows_for=...)`` names others for one call (a motion
+layer's reference trajectory for the neck, the eyes and the lids), the kernel
+unchanged.
 
 Where the compiled code cannot be loaded (numba missing or failing on this
 machine), ``load`` raises ``CompiledPDUnavailable`` with a one-line reason, and
@@ -85,6 +89,7 @@ class CompiledPD:
             "dof_idx": np.ascontiguousarray(w.dof_idx, dtype=np.int64),
             "ctrl_idx": np.ascontiguousarray(w.ctrl_idx, dtype=np.int64),
             "lid_idx": np.ascontiguousarray(w.lid_index, dtype=np.int64),
+            "rows_idx": np.zeros(0, dtype=np.int64),    # step(rows_for=...)'s joints
             "err": np.zeros(n),
         }
         for name in ("targets", "torque"):
@@ -108,12 +113,20 @@ class CompiledPD:
             h[slot] = array.ctypes.data
         self._header = h
 
-    def step(self, n: int, lid_targets: np.ndarray | None, record: np.ndarray | None) -> None:
-        """n physics steps in one mj_step call; lid_targets (n, lids), record (n, nsensordata)."""
+    def step(self, n: int, lid_targets: np.ndarray | None, record: np.ndarray | None,
+             rows_for: np.ndarray | None = None) -> None:
+        """n physics steps in one mj_step call; lid_targets (n, lids), record (n, nsensordata).
+        rows_for: the joints (positions in the PD vectors) whose targets the rows set,
+        instead of the lids, for this call; lid_targets is then (n, len(rows_for))."""
         k, w, h = self._kernel, self._world, self._header
         if w.targets is not self._targets or w.torque is not self._torque:
             self.bind()
             h = self._header
+        if rows_for is not None:
+            idx = self._arrays["rows_idx"]
+            if not np.array_equal(idx, rows_for):
+                idx = self._arrays["rows_idx"] = np.ascontiguousarray(rows_for, dtype=np.int64)
+            h[k.LID_IDX], h[k.NLIDS] = idx.ctypes.data, idx.size
         lids = None if lid_targets is None else np.ascontiguousarray(lid_targets, dtype=np.float64)
         rows = record
         if record is not None and (record.dtype != np.float64 or not record.flags.c_contiguous):
@@ -132,6 +145,9 @@ class CompiledPD:
                 mujoco.set_mjcb_control(previous)
                 k.SLOT[0] = 0
                 h[k.LID_ROWS] = h[k.RECORD] = 0
+                if rows_for is not None:        # the lids again, as bound
+                    h[k.LID_IDX] = self._arrays["lid_idx"].ctypes.data
+                    h[k.NLIDS] = self._arrays["lid_idx"].size
         if h[k.STEP] != n:
             raise RuntimeError(f"compiled PD: the control callback ran {h[k.STEP]} times "
                                f"in {n} physics steps")

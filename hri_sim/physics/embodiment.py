@@ -53,6 +53,12 @@ class PhysicalBody:
     person's head turns to the robot's eyes or away, and the step's lid targets
     are scheduled. Then every physics step runs the PD and samples the eye
     cameras' axes, from which realised eye contact is measured per physics step.
+
+    motion (controllers.motion.MOTIONS): ``step``, the targets jump and the PD moves
+    as fast as it can; ``human``, a motion layer between the targets and the PD
+    (hri_sim.physics.human_motion): saccades on the human main sequence, the head's
+    share on a smooth turn, gaze-evoked blinks, and a listener's look-aways
+    (controllers.aversion) held with drift instead of the original robot's re-draws.
     """
 
     # The person looks away at 25-45 deg from the robot's eyes (an assumption: far
@@ -60,21 +66,36 @@ class PhysicalBody:
     HUMAN_AWAY_DEG = (25.0, 45.0)
 
     def __init__(self, world, *, rng: np.random.Generator, control_dt: float, substeps: int,
-                 eyelids: bool = True, tolerance_deg: float = 5.0):
+                 eyelids: bool = True, tolerance_deg: float = 5.0, motion: str = "step"):
         from controllers.eyelids import Eyelids
         from controllers.gaze import GazeController, LookAway
+        from controllers.motion import check_motion
         from hri_sim.physics import world as world_module
 
         self.world = world
         self.control_dt = control_dt
         self.substeps = substeps
+        self.motion = check_motion(motion)
         look_rng, lid_rng, human_rng = rng.spawn(3)
-        self.gaze = GazeController(world.head_geometry())
-        self.look_away = LookAway(look_rng)
+        self.lids = Eyelids(lid_rng, enabled=eyelids)
+        self.driver = None
+        if motion == "human":
+            from controllers.aversion import ListenerAversion
+            from controllers.main_sequence import EYE_ONLY_RANGE_DEG
+            from hri_sim.physics.human_motion import HumanMotionDriver
+            self.gaze = GazeController(world.head_geometry(),
+                                       eye_only_range=np.radians(EYE_ONLY_RANGE_DEG),
+                                       neck=world.targets[world_module.NECK])
+            self.look_away = ListenerAversion(look_rng, step_s=control_dt)
+            # Its own stream, spawned after the three above (which draw as without it).
+            self.driver = HumanMotionDriver(world, rng.spawn(1)[0], self.lids, control_dt,
+                                            substeps)
+        else:
+            self.gaze = GazeController(world.head_geometry())
+            self.look_away = LookAway(look_rng)
         self.human_gaze = GazeController(world.human_head_geometry(), eye_only_range=0.0)
         low, high = np.radians(self.HUMAN_AWAY_DEG)
         self.human_away = LookAway(human_rng, min_angle=low, max_angle=high)
-        self.lids = Eyelids(lid_rng, enabled=eyelids)
         self._blinks_seen = 0
         self._cos_tolerance = float(np.cos(np.radians(tolerance_deg)))
         # The gaze sensors (hri_sim.physics.world.GAZE_SENSORS), one row per physics step.
@@ -86,11 +107,16 @@ class PhysicalBody:
         self._step_index = 0
         self._physics_steps = 0
         self.recorder = None
+        self.trace = None
 
     def attach_recorder(self, recorder, physics_hz: float) -> None:
         """Sample poses, joints and camera frames for a recording while stepping."""
         recorder.attach(self.world, physics_hz)
         self.recorder = recorder
+
+    def attach_trace(self, trace) -> None:
+        """Hand every control step's sensor rows to a hri_sim.physics.gaze_trace.GazeTrace."""
+        self.trace = trace
 
     @classmethod
     def from_config(cls, config, rng: np.random.Generator) -> "PhysicalBody":
@@ -98,27 +124,33 @@ class PhysicalBody:
         world = World(config.scene, physics_dt=1.0 / config.physics_hz,
                       lid_follow_gain=1.0 if config.eyelids else 0.0, pd=config.pd)
         return cls(world, rng=rng, control_dt=config.model().dt, substeps=config.substeps,
-                   eyelids=config.eyelids, tolerance_deg=config.eye_contact_tolerance_deg)
+                   eyelids=config.eyelids, tolerance_deg=config.eye_contact_tolerance_deg,
+                   motion=config.motion)
 
-    def _aim(self, robot_looks: int, human_looks: int) -> np.ndarray:
-        """Set this control step's joint targets; returns the eye tilt targets (for the lids)."""
+    def _aim(self, robot_looks: int, human_looks: int):
+        """Plan this control step's gaze and set the person's neck target; with the step
+        motion, set the robot's joint targets too. Returns the robot's plan."""
         w = self.world
         face, robot_eyes = w.human_eye_position(), w.eyes_midpoint()
         away = self.look_away.step(not robot_looks, robot_eyes, face)
         plan = self.gaze.plan(face if away is None else away)
-        w.targets[self._neck] = plan.neck
-        w.targets[self._eyes] = plan.eyes
+        if self.driver is None:
+            w.targets[self._neck] = plan.neck
+            w.targets[self._eyes] = plan.eyes
         human_away = self.human_away.step(not human_looks, face, robot_eyes)
         human_plan = self.human_gaze.plan(robot_eyes if human_away is None else human_away)
         w.targets[self._human_neck] = human_plan.neck
-        return plan.eyes[:, 1]
+        return plan
 
     def advance(self, robot_looks: int, human_looks: int) -> StepOutcome:
         w = self.world
-        eye_tilt = self._aim(robot_looks, human_looks)
+        plan = self._aim(robot_looks, human_looks)
         t0 = self._step_index * self.control_dt
         times = t0 + self._offsets
-        lid_targets = self.lids.targets(times, eye_tilt)
+        joint_rows, eye_tilt = None, plan.eyes[:, 1]
+        if self.driver is not None:
+            joint_rows, eye_tilt = self.driver.rows(t0, times, plan)
+        lid_targets = self.lids.targets(times, eye_tilt) if joint_rows is None else None
         rows = self._sensors
         recorder = self.recorder
         # Step in chunks that end where the recorder samples (one chunk without one).
@@ -126,13 +158,18 @@ class PhysicalBody:
         k = 0
         while k < self.substeps:
             n = min(every - self._physics_steps % every, self.substeps - k)
-            w.step(n, lid_targets[k:k + n], record=rows[k:k + n])
+            if joint_rows is None:
+                w.step(n, lid_targets[k:k + n], record=rows[k:k + n])
+            else:
+                w.step(n, record=rows[k:k + n], joint_targets=joint_rows[k:k + n])
             k += n
             self._physics_steps += n
             if recorder is not None and self._physics_steps % every == 0:
                 # Stamped with the control step its time falls in.
                 t = w.data.time
                 recorder.on_sample(self._physics_steps, t, int(t / self.control_dt + 1e-9))
+        if self.trace is not None:
+            self.trace.add(times, rows)
         # A camera looks along its -z axis; cameras: left eye, right eye, person's view.
         # The robot's eye cameras aim at the person's eyes, the person's view at the
         # midpoint of the robot's eye centres: all three tested in one pass.

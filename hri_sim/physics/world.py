@@ -61,6 +61,9 @@ NECK = np.array([0, 1])                 # neck_pan, neck_tilt
 EYES = np.array([[2, 3], [4, 5]])       # (left, right) x (pan, tilt)
 LIDS = np.array([6, 7])                 # left, right upper lid
 HUMAN_NECK = np.array([8, 9])           # human_neck_pan, human_neck_tilt
+#: The joints a motion layer steers every physics step (``World.step``'s joint_targets):
+#: the neck, the eyes and the lids, JOINTS[0:8].
+STEERED = np.arange(8)
 EYE_NAMES = ("left", "right")
 
 # The scene's gaze sensors, in order (mjcf/scene.xml): camera z axes, camera
@@ -272,11 +275,13 @@ class World:
         return float(self.model.opt.timestep)
 
     def step(self, n: int = 1, lid_targets: np.ndarray | None = None,
-             record: np.ndarray | None = None) -> None:
+             record: np.ndarray | None = None, joint_targets: np.ndarray | None = None) -> None:
         """Advance n physics steps with the PD every step.
 
         lid_targets: optional (n, 2) upper-lid targets, one row per physics step
         (from controllers.eyelids.Eyelids.targets); otherwise targets stay fixed.
+        joint_targets: instead, optional (n, 8) targets of the neck, eyes and lids
+        (``STEERED``), one row per physics step: a motion layer's reference trajectory.
         record: optional (n, model.nsensordata) array that receives the scene's
         sensors (GAZE_SENSORS) at every step, for measurements per physics step.
         """
@@ -284,15 +289,22 @@ class World:
         qpos, qvel, qfrc_bias, qfrc_gravcomp, ctrl = d.qpos, d.qvel, d.qfrc_bias, d.qfrc_gravcomp, d.ctrl
         qs, qds, us = self._q, self._qd, self._u
         contiguous = all(isinstance(s, slice) for s in (qs, qds, us))
+        rows_for = LIDS
+        if joint_targets is not None:
+            if lid_targets is not None:
+                raise InvalidInput("step: give lid_targets or joint_targets, not both")
+            lid_targets, rows_for = joint_targets, STEERED
         if lid_targets is not None:
             lid_targets = np.asarray(lid_targets, dtype=float)
-            if lid_targets.shape != (n, LIDS.size):
-                raise InvalidInput(f"lid_targets: expected shape ({n}, {LIDS.size}), "
+            if lid_targets.shape != (n, rows_for.size):
+                name = "lid_targets" if rows_for is LIDS else "joint_targets"
+                raise InvalidInput(f"{name}: expected shape ({n}, {rows_for.size}), "
                                 f"found {lid_targets.shape}")
         if record is not None and record.shape != (n, m.nsensordata):
             raise InvalidInput(f"record: expected shape ({n}, {m.nsensordata}), found {record.shape}")
         if self._compiled is not None:
-            self._compiled.step(n, lid_targets, record)
+            self._compiled.step(n, lid_targets, record,
+                                rows_for=None if rows_for is LIDS else rows_for)
             return
         # The reference: the PD in Python between the two halves of each step.
         torque = self.pd.torque
@@ -306,7 +318,7 @@ class World:
             # Gravity skipped: qfrc_gravcomp is 0 and pd_feedforward is qfrc_bias itself.
             subtracts = not self.gravity_skipped
             feedforward = ff if subtracts else bias
-            lid = target[LIDS[0]:LIDS[-1] + 1]
+            lid = target[rows_for[0]:rows_for[-1] + 1]     # the rows' joints (contiguous)
             for k in range(n):
                 step1(m, d)  # positions and velocities: fresh bias, gravcomp and sensors
                 if lid_targets is not None:
@@ -322,7 +334,7 @@ class World:
             for k in range(n):
                 step1(m, d)
                 if lid_targets is not None:
-                    target[LIDS] = lid_targets[k]
+                    target[rows_for] = lid_targets[k]
                 pd_feedforward(qfrc_bias[self.dof_idx], qfrc_gravcomp[self.dof_idx], ff)
                 torque(qpos[self.qpos_idx], qvel[self.dof_idx], target, ff, tau)
                 ctrl[self.ctrl_idx] = tau
@@ -335,6 +347,23 @@ class World:
         m = self.model
         return {m.sensor(i).name: slice(int(m.sensor_adr[i]), int(m.sensor_adr[i] + m.sensor_dim[i]))
                 for i in range(m.nsensor)}
+
+    def tracking_model(self, joints: np.ndarray = STEERED[:6]) -> tuple[np.ndarray, ...]:
+        """What controllers.tracking.TrackingReference needs to invert the PD for these
+        joints (positions in JOINTS): the PD's gains with its couplings, (n, n) each, the
+        joints' passive damping (n,), and their block of the mass matrix (armature
+        included) at the current pose. The joints' couplings must stay among them (the
+        eyes follow the neck: the neck and the eyes together)."""
+        joints = np.asarray(joints)
+        outside = np.delete(np.arange(len(JOINTS)), joints)
+        if np.any(self.pd.coupling_matrix[np.ix_(joints, outside)] != 0):
+            raise InvalidInput(f"tracking_model: joints {list(joints)} are coupled to others")
+        full = np.zeros((self.model.nv, self.model.nv))
+        mujoco.mj_fullM(self.model, self.data, full)
+        dofs = self.dof_idx[joints]
+        return (self.pd._kp_c[np.ix_(joints, joints)].copy(),
+                self.pd._kd_c[np.ix_(joints, joints)].copy(),
+                self.model.dof_damping[dofs].copy(), full[np.ix_(dofs, dofs)].copy())
 
     # -- read-outs (name look-ups: once per control step, not per physics step) ---
 

@@ -17,6 +17,7 @@ import numpy as np
 from controllers.errors import InvalidInput
 from controllers.eye_contact import EyeContactModel, goal_by_name
 from controllers.eye_contact.mpc import MAX_EXACT_HORIZON
+from controllers.motion import DEFAULT_MOTION, check_motion
 from hri_sim.participants.markov import HumanTraits
 from hri_sim.perception.base import PERCEPTIONS, perception as perception_kind
 from hri_sim.policies.registry import DEFAULT_POLICY, resolve_factory, takes_backend
@@ -26,12 +27,12 @@ MAX_SECONDS = 86_400.0
 
 #: Settings that act only on some sessions, by what they need. A kinematic session has
 #: no body: no scene, physics rate, lids, measured eye contact (its eye contact is the
-#: decision), PD or mannequin. A perception's own settings act only on it
+#: decision), PD, motion or mannequin. A perception's own settings act only on it
 #: (hri_sim.perception.base.PERCEPTIONS: the wizard's delay and error, the camera's
 #: camera and frame size); the MPC backend only on a policy that takes one
 #: (hri_sim.policies.registry.takes_backend).
 PHYSICS_SETTINGS = ("scene", "physics_hz", "eyelids", "eye_contact_tolerance_deg", "pd",
-                    "appearance")
+                    "appearance", "motion")
 BACKEND_SETTINGS = ("backend", "solver", "deadline_s")
 #: The command line's flag of a setting (hri-sim session and study).
 FLAGS = {"eye_contact_tolerance_deg": "--tolerance-deg", "eyelids": "--no-eyelids",
@@ -100,6 +101,9 @@ class SessionConfig:
     # "python" (controllers.pd, the reference); same law, same results to rounding.
     pd: str = "compiled"
     policy: str = DEFAULT_POLICY        # who decides: a built-in or package.module:factory
+    # How the head moves to its gaze targets (controllers.motion.MOTIONS): "step", the
+    # targets jump (the original robot), or "human", saccades on the human main sequence.
+    motion: str = DEFAULT_MOTION
 
     def __post_init__(self) -> None:
         model = self.model()            # validates goal and horizons
@@ -138,6 +142,7 @@ class SessionConfig:
                                f"got {self.appearance!r}")
         if self.pd not in ("compiled", "python"):
             raise InvalidInput(f"pd: expected compiled or python, got {self.pd!r}")
+        check_motion(self.motion)
         resolve_factory(self.policy)        # an unknown or unimportable policy fails here
         if not 0 < self.eye_contact_tolerance_deg < 90:
             raise InvalidInput(f"eye_contact_tolerance_deg: expected 0..90, got "

@@ -22,7 +22,7 @@ SESSION_FIELDS = ("goal", "policy", "seed", "seconds", "physics_hz", "kinematic"
                   "eyelids", "perception", "perception_camera", "appearance",
                   "human_gaze_switch_rate", "human_look_away_rate", "human_look_back_rate",
                   "wizard_delay_steps", "wizard_error", "horizon", "control_horizon",
-                  "eye_contact_tolerance_deg", "scene", "solver", "model_changes")
+                  "eye_contact_tolerance_deg", "scene", "solver", "model_changes", "motion")
 #: What a summary says of a rendered recording (its frames depend on them).
 RENDER_FIELDS = ("fps", "width", "height")
 

@@ -1,0 +1,99 @@
+"""The human motion layer in the physics: each control step, the reference trajectory
+the PD tracks over its physics steps.
+
+``HumanMotionDriver`` feeds controllers.motion.HumanMotion the gaze controller's
+targets once a control step, samples the wanted neck and eye trajectory at the
+times the PD runs (the start of each physics step), turns it into PD targets with
+controllers.tracking (the PD's closed loop inverted, from the world's own gains,
+damping and mass matrix), and adds the lid targets: the lids follow the eyes'
+reference tilt as they follow a fixed target (controllers.eyelids), and a
+gaze-evoked blink joins the lids' schedule when a shift brings one. The rows are
+``World.step``'s joint_targets; when nothing moves any more (a held fixation) there
+are none, and the targets stay fixed as with the step motion.
+
+The rows are computed by hri_sim.physics.motion_kernel (compiled, one call a control
+step), or, where it cannot be loaded, by the controllers' numpy code it reproduces
+(``compiled=False``; the same rows to rounding).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from controllers.eyelids import LID_RANGE, Eyelids
+from controllers.gaze import GazePlan
+from controllers.motion import GazeShift, HumanMotion
+from controllers.tracking import TrackingReference
+from hri_sim.physics.world import EYES, NECK, STEERED
+
+
+def _kernel():
+    """The compiled row filler, or None where numba cannot compile or load it here."""
+    try:
+        from hri_sim.physics import motion_kernel
+        return motion_kernel.fill_rows
+    except Exception:  # noqa: BLE001 - any failure means: the numpy path
+        return None
+
+
+class HumanMotionDriver:
+    """The reference rows of the neck, eyes and lids, one control step at a time."""
+
+    def __init__(self, world, rng: np.random.Generator, lids: Eyelids, control_dt: float,
+                 substeps: int, compiled: bool = True):
+        self.world = world
+        self.lids = lids
+        self.motion = HumanMotion(world.targets[NECK], world.targets[EYES], rng=rng,
+                                  step_s=control_dt, blink_durations=lids.duration_range)
+        self.reference = TrackingReference(*world.tracking_model(STEERED[:6]))
+        self._low, self._high = world.joint_range[STEERED[:6]].T.copy()
+        self._rows = np.zeros((substeps, STEERED.size))
+        self._wanted = tuple(np.zeros((substeps, 6)) for _ in range(3))
+        # The PD runs at the start of each physics step (its target holds over the step).
+        self._lead = world.physics_dt
+        self._pd_times = np.zeros(substeps)
+        self._fill = _kernel() if compiled else None
+        self._no_table = np.zeros(2)
+
+    @property
+    def compiled(self) -> bool:
+        return self._fill is not None
+
+    def rows(self, t0: float, times: np.ndarray, plan: GazePlan) -> tuple[np.ndarray | None, np.ndarray]:
+        """This control step's joint_targets (or None: the targets are set and stay), and
+        the eyes' tilt targets the lids follow. t0: the step's start; times: the
+        physics steps' end times (as the lids' schedule takes them)."""
+        shift = self.motion.retarget(t0, plan.neck, plan.eyes)
+        if shift is not None:
+            self._evoke(shift)
+        w = self.world
+        if self.motion.still_from(t0):
+            neck, eyes = self.motion.pose(t0)
+            w.targets[NECK], w.targets[EYES] = neck, eyes
+            return None, eyes[:, 1]
+        np.subtract(times, self._lead, out=self._pd_times)
+        if self._fill is not None:
+            self._fill_compiled(times)
+        else:
+            q, qd, qdd = self.motion.sample(self._pd_times, out=self._wanted)
+            r = self.reference.targets(q, qd, qdd, out=self._rows[:, :6])
+            np.clip(r, self._low, self._high, out=r)
+            self._rows[:, 6:] = self.lids.targets(times, r[:, [3, 5]])
+        return self._rows, self._rows[-1, [3, 5]]
+
+    def _fill_compiled(self, times: np.ndarray) -> None:
+        head, gaze, lids = self.motion.head, self.motion.gaze, self.lids
+        profile = gaze.profile
+        saccade = profile is not None
+        self._fill(self._pd_times, head.coefficients, head.onset, head.duration, gaze.start,
+                   gaze.delta, gaze.onset, gaze.duration, saccade,
+                   profile.a if saccade else 0.0, profile.b if saccade else 0.0,
+                   profile.density_scale if saccade else 0.0,
+                   profile.position_table() if saccade else self._no_table,
+                   self.reference.velocity_gain, self.reference.acceleration_gain,
+                   self._low, self._high, lids.closure(times), lids.rest, lids.tilt_gain,
+                   lids.closed, LID_RANGE[0], LID_RANGE[1], lids.enabled, self._rows)
+
+    def _evoke(self, shift: GazeShift) -> None:
+        if shift.blink_duration_s is not None:
+            self.lids.evoke(shift.onset, shift.blink_duration_s)
