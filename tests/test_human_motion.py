@@ -118,3 +118,51 @@ def test_bench_motion_lists_every_shift_as_json_and_draws_the_figure(tmp_path):
         assert {"amplitude_deg", "duration_ms", "peak_velocity_deg_s", "head_share", "blink"} <= set(s)
     assert data["summary"]["human"]["shifts"] == len(shifts)
     assert (tmp_path / "motion.png").stat().st_size > 10_000
+
+
+
+def _target_error_deg(corrected: bool) -> tuple[float, float]:
+    """A 30 deg gaze shift with the human motion in the physics: the largest angle between
+    an eye's axis and the target, from 20 ms after the saccade lands until 1 s (the
+    head finishing its turn, then at rest); and the head's turn (deg)."""
+    from controllers.eyelids import Eyelids
+    from controllers.gaze import GazeController
+    from controllers.main_sequence import EYE_ONLY_RANGE_DEG
+    from hri_sim.physics.human_motion import HumanMotionDriver
+    from hri_sim.physics.world import NECK, World
+    from tests.test_gaze_step_response import angle_deg
+    world = World(physics_dt=1 / 600)
+    rng = np.random.default_rng(0)
+    driver = HumanMotionDriver(world, rng, Eyelids(rng, enabled=False), 1 / 3, 200)
+    gaze = GazeController(world.head_geometry(), eye_only_range=np.radians(EYE_ONLY_RANGE_DEG),
+                          neck=world.targets[NECK])
+    origin, face = world.eyes_midpoint(), world.human_eye_position()
+    c, s_ = np.cos(np.radians(30.0)), np.sin(np.radians(30.0))
+    target = origin + np.array([[c, -s_, 0], [s_, c, 0], [0, 0, 1]]) @ (face - origin)
+    target[2] -= 0.25 * np.linalg.norm(face - origin)     # and down (14 deg)
+    plan = gaze.plan(target)
+    base = world.head_geometry().fixed.to_base(target) if corrected else None
+    shift_end = None
+    errors = []
+    for step in range(3):
+        t0 = step / 3
+        times = t0 + np.arange(1, 201) / 600
+        rows, _ = driver.rows(t0, times, plan, base)
+        if shift_end is None:
+            shift_end = driver.motion.shifts[0].duration_s
+        for k in range(200):
+            world.step(1, joint_targets=None if rows is None else rows[k:k + 1])
+            if times[k] >= shift_end + 0.02:
+                errors.append(max(angle_deg(world.gaze_direction(eye),
+                                            target - world.data.cam(f"{eye}_eye").xpos)
+                                  for eye in ("left", "right")))
+    return max(errors), float(np.degrees(np.hypot(*plan.neck)))
+
+
+def test_the_gaze_stays_on_target_while_the_head_finishes():
+    # The vestibulo-ocular reflex in space: the eyes hold the target while the head
+    # turns on; the eyes taken as the gaze minus the head in joint angles would not.
+    held, head = _target_error_deg(corrected=True)
+    assert head > 5.0                          # the head does turn after the saccade
+    assert held < 0.5
+    assert _target_error_deg(corrected=False)[0] > 2 * held

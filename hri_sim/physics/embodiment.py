@@ -133,7 +133,8 @@ class PhysicalBody:
         w = self.world
         face, robot_eyes = w.human_eye_position(), w.eyes_midpoint()
         away = self.look_away.step(not robot_looks, robot_eyes, face)
-        plan = self.gaze.plan(face if away is None else away)
+        self._gaze_point = face if away is None else away
+        plan = self.gaze.plan(self._gaze_point)
         if self.driver is None:
             w.targets[self._neck] = plan.neck
             w.targets[self._eyes] = plan.eyes
@@ -149,7 +150,8 @@ class PhysicalBody:
         times = t0 + self._offsets
         joint_rows, eye_tilt = None, plan.eyes[:, 1]
         if self.driver is not None:
-            joint_rows, eye_tilt = self.driver.rows(t0, times, plan)
+            joint_rows, eye_tilt = self.driver.rows(
+                t0, times, plan, self.gaze.geometry.fixed.to_base(self._gaze_point))
         lid_targets = self.lids.targets(times, eye_tilt) if joint_rows is None else None
         rows = self._sensors
         recorder = self.recorder

@@ -23,9 +23,11 @@ from numba import njit
 def fill_rows(times, head_c, head_onset, head_duration, gaze_start, gaze_delta, gaze_onset,
               gaze_duration, saccade, a, b, scale, table, velocity_gain, acceleration_gain,
               low, high, closure, lid_rest, lid_gain, lid_closed, lid_low, lid_high,
-              lids_enabled, rows):
+              lids_enabled, eye_offset, eye_offset_rate, rows):
     """rows[k, :6]: the PD targets of neck and eyes at times[k]; rows[k, 6:8]: the lids'
-    (closure[k]: the step's blink closure at the lids' own time k)."""
+    (closure[k]: the step's blink closure at the lids' own time k); eye_offset,
+    eye_offset_rate (len(times), 4): the eyes' correction and its rate, added to the
+    wanted eyes (human_motion's exact counter-rotation)."""
     grid = table.size - 1
     q = np.empty(6)
     qd = np.empty(6)
@@ -55,8 +57,8 @@ def fill_rows(times, head_c, head_onset, head_duration, gaze_start, gaze_delta, 
         else:
             s, ds, dds = tau, 1.0 / gaze_duration, 0.0
         for e in range(4):
-            q[2 + e] = gaze_start[e] + s * gaze_delta[e] - q[e % 2]
-            qd[2 + e] = ds * gaze_delta[e] - qd[e % 2]
+            q[2 + e] = gaze_start[e] + s * gaze_delta[e] - q[e % 2] + eye_offset[k, e]
+            qd[2 + e] = ds * gaze_delta[e] - qd[e % 2] + eye_offset_rate[k, e]
             qdd[2 + e] = dds * gaze_delta[e] - qdd[e % 2]
         for i in range(6):
             r = q[i]
