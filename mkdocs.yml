@@ -69,6 +69,7 @@ nav:
   - Participants fitted to the logs: participants.md
   - The eye-contact model: model.md
   - The models (MJCF): bodies.md
+  - How the head moves: motion.md
   - Environments: environments.md
   - Speed: speed.md
   - "Scenario I: the assistive robot": assist.md

@@ -180,6 +180,13 @@ def _inspect_reads_it_back(box, run, block):
     assert re.search(r"^\s+goal\s+connection$", run.stdout, re.M), run.stdout
 
 
+def _files_written(out: str, files: tuple[str, ...]):
+    def check(box, run, block):
+        for name in files:
+            assert (box.root / out / name).stat().st_size > 0, name
+    return check
+
+
 def _a_study(out: str, rows: int, files: tuple[str, ...]):
     def check(box, run, block):
         for name in files:
@@ -263,6 +270,9 @@ RUNS = (
         "--seed 0 --out logs/study-0",
         shorten=(("--participants 48", "--participants 4"), ("--seconds 60-90", "--seconds 2-3")),
         check=_a_study("logs/study-0", 4, ("summary.json", "gaze.png", "report.md"))),
+    Run("docs/motion.md", ".venv/bin/hri-sim bench motion --seconds 90 --runs 5 --out logs/motion",
+        shorten=(("--seconds 90", "--seconds 4"), ("--runs 5", "--runs 1")),
+        check=_files_written("logs/motion", ("motion.png", "motion.svg"))),
     Run("docs/policies.md", ".venv/bin/hri-sim session --kinematic --policy aversion --goal connection",
         check=_a_session("logs/session-connection-0", policy="aversion", kinematic=True)),
     Run("docs/policies.md", "PYTHONPATH=. .venv/bin/hri-sim session --kinematic --policy my_policy:make",
@@ -308,7 +318,7 @@ MODULES = {(run.page, first) for run in RUNS for first, _ in run.modules}
 MIN_RUNS = {"docs/getting-started.md": 1, "docs/sessions.md": 1, "docs/perception.md": 1,
             "docs/recordings.md": 1, "docs/studies.md": 1, "docs/policies.md": 4,
             "docs/model.md": 1, "docs/logs.md": 1, "docs/participants.md": 2,
-            "docs/assist.md": 1, "docs/environments.md": 1}
+            "docs/assist.md": 1, "docs/environments.md": 1, "docs/motion.md": 1}
 
 
 def _run_for(block: Block, runs=RUNS) -> Run | None:

@@ -41,6 +41,11 @@ from hri_sim.physics.world import EYES, NECK, STEERED
 #: between): 200 physics steps at 600 Hz, a knot every 20 (33 ms; the correction
 #: changes over the head's 150-400 ms turn).
 KNOTS = 11
+#: A head that turns less than this over a control step needs no correction (rad,
+#: 0.05 deg): the correction is a few percent of the head's turn (1.5 deg in a 25 deg
+#: turn), so it would be below 0.005 deg; the face's small moves retarget the head
+#: nearly every step.
+HEAD_STILL_RAD = 8.7e-4
 
 
 def _kernel():
@@ -117,6 +122,10 @@ class HumanMotionDriver:
             return
         knots = np.linspace(t[0], t[-1], KNOTS)
         necks = head.evaluate(knots)[0]
+        if np.max(np.abs(necks[-1] - necks[0])) < HEAD_STILL_RAD:
+            self._offset[:] = 0.0
+            self._offset_rate[:] = 0.0
+            return
         exact = np.array([eye_angles(self.geometry, n, target_base).ravel() for n in necks])
         correction = exact - (gaze.end - necks[:, [0, 1, 0, 1]])
         # Linear between the knots, its rate constant on each interval.
