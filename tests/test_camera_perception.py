@@ -179,12 +179,15 @@ SESSION_SEEDS = (0, 1, 2, 3)
 SESSION_TARGETS = [("shoulder", 0.93, 0.88), ("eye", 0.90, 0.85)]
 
 
+@pytest.mark.parametrize("motion", ["step", "human"])
 @pytest.mark.parametrize("camera, mean_target, worst_target", SESSION_TARGETS)
-def test_camera_perception_in_90_s_physics_sessions(camera, mean_target, worst_target):
+def test_camera_perception_in_90_s_physics_sessions(camera, mean_target, worst_target, motion):
+    # The same floors with the human motion (docs/motion.md): the eye camera moves
+    # with the eyes' saccades and the head's turns.
     accuracy = []
     for seed in SESSION_SEEDS:
         summary = run_session(SessionConfig(seconds=90, seed=seed, perception="camera",
-                                            perception_camera=camera)).summary()
+                                            perception_camera=camera, motion=motion)).summary()
         accuracy.append(summary["perception_accuracy_previous_step"])
         cells = [summary[f"perception_previous_step_{c}"] for c in ("tp", "fp", "tn", "fn")]
         assert sum(cells) == 269                 # 270 steps, the first has no previous step
