@@ -45,6 +45,7 @@ MIN_SECONDS, MAX_SECONDS = 1.0, 86_400.0     # a session of at least three contr
 SESSION_OPTIONS = ("scene", "wizard_delay_steps", "wizard_error", "eyelids",
                    "eye_contact_tolerance_deg", "physics_hz", "backend", "perception_camera",
                    "robot_gaze_input")
+                   "motion")
 
 #: One of a participant's paired sessions: (policy, perception).
 Arm = tuple[str, str]
@@ -68,6 +69,7 @@ class StudyDesign:
     backend: str = "exact"
     perception_camera: str = "shoulder"     # the camera of the camera perception
     robot_gaze_input: str = "commanded"     # the plant's robot gaze: "commanded" or "seen"
+    motion: str = "step"                    # how the head moves (controllers.motion)
     # Paired within each participant (the same seed, so the same person's gaze): every
     # participant's session runs once per policy and perception (``arms``).
     policies: tuple[str, ...] = ("mpc",)
@@ -143,7 +145,8 @@ class StudyDesign:
     def as_record(self) -> dict:
         """The design as plain values, a session option that acts on none of the
         study's sessions as None (recorded_options); a study without the perception
-        dimension is described (and fingerprinted) without it, as before it existed."""
+        dimension is described (and fingerprinted) without it, as before it existed,
+        and so is a study with the step motion."""
         fields = {**asdict(self), **self.recorded_options()}
         if self.perceptions == ("truth",) and self.perception_camera == "shoulder":
             del fields["perceptions"], fields["perception_camera"]
@@ -152,6 +155,8 @@ class StudyDesign:
             del fields["robot_gaze_input"]
         if self.population.model == "markov":
             del fields["population"]["model"]
+        if self.motion == "step":
+            del fields["motion"]
         return fields
 
     def fingerprint(self) -> str:

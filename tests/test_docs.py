@@ -180,6 +180,13 @@ def _inspect_reads_it_back(box, run, block):
     assert re.search(r"^\s+goal\s+connection$", run.stdout, re.M), run.stdout
 
 
+def _files_written(out: str, files: tuple[str, ...]):
+    def check(box, run, block):
+        for name in files:
+            assert (box.root / out / name).stat().st_size > 0, name
+    return check
+
+
 def _a_study(out: str, rows: int, files: tuple[str, ...]):
     def check(box, run, block):
         for name in files:
@@ -283,6 +290,9 @@ RUNS = (
         shorten=(("--n 8,12,16,24,32,48,64,96", "--n 4,8"), ("--replicates 1000", "--replicates 20"),
                  ("--kinematic", "--kinematic --seconds 10-15")),
         check=_a_power_analysis("logs/power-0", (4, 8))),
+    Run("docs/motion.md", ".venv/bin/hri-sim bench motion --seconds 90 --runs 5 --out logs/motion",
+        shorten=(("--seconds 90", "--seconds 4"), ("--runs 5", "--runs 1")),
+        check=_files_written("logs/motion", ("motion.png", "motion.svg"))),
     Run("docs/policies.md", ".venv/bin/hri-sim session --kinematic --policy aversion --goal connection",
         check=_a_session("logs/session-connection-0", policy="aversion", kinematic=True)),
     Run("docs/policies.md", "PYTHONPATH=. .venv/bin/hri-sim session --kinematic --policy my_policy:make",
@@ -331,6 +341,7 @@ MIN_RUNS = {"docs/getting-started.md": 1, "docs/sessions.md": 1, "docs/perceptio
             "docs/recordings.md": 1, "docs/studies.md": 1, "docs/power.md": 1, "docs/policies.md": 4,
             "docs/model.md": 1, "docs/logs.md": 1, "docs/participants.md": 2,
             "docs/assist.md": 1, "docs/environments.md": 1, "docs/robots.md": 1}
+            "docs/assist.md": 1, "docs/environments.md": 1, "docs/motion.md": 1}
 
 
 def _run_for(block: Block, runs=RUNS) -> Run | None:

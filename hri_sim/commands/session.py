@@ -45,7 +45,7 @@ def add_parser(sub) -> None:
               "human-rate", "human-away-rate", "human-back-rate", "participant",
               "participant-parameters", "robot-gaze-input", "no-eyelids",
               "tolerance-deg", "perception", "perception-camera", "perception-size",
-              "appearance", "wizard-delay-steps", "wizard-error", "scene", "pd", "backend",
+              "appearance", "motion", "wizard-delay-steps", "wizard-error", "scene", "pd", "backend",
               "solver", seed={"help": "the one seed of the session (default: %(default)s)"})
     r = p.add_argument_group("recording")
     r.add_argument("--no-render", action="store_true",

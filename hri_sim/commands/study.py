@@ -50,7 +50,7 @@ def add_parser(sub) -> None:
     # flags of `hri-sim session`).
     flags.add(p, "kinematic", "scene", "perception", "wizard-delay-steps", "wizard-error",
               "perception-camera", "no-eyelids", "tolerance-deg", "physics-hz", "backend",
-              "robot-gaze-input", "participant",
+              "robot-gaze-input", "participant", "motion",
               kinematic={"help": "sessions without physics"},
               participant={"default": None,
                            "help": "the participant model the --population must be of (default: "

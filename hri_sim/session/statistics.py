@@ -23,7 +23,7 @@ SESSION_FIELDS = ("goal", "policy", "seed", "seconds", "physics_hz", "kinematic"
                   "human_gaze_switch_rate", "human_look_away_rate", "human_look_back_rate",
                   "wizard_delay_steps", "wizard_error", "horizon", "control_horizon",
                   "eye_contact_tolerance_deg", "scene", "solver", "model_changes",
-                  "participant_model", "robot_gaze_input")
+                  "participant_model", "robot_gaze_input", "motion")
 #: What a summary says of a rendered recording (its frames depend on them).
 RENDER_FIELDS = ("fps", "width", "height")
 
