@@ -53,21 +53,19 @@
     <framepos name="human_eyes_pos" objtype="site" objname="human_eyes"/>
     <framepos name="left_eye_center_pos" objtype="site" objname="left_eye_center"/>
     <framepos name="right_eye_center_pos" objtype="site" objname="right_eye_center"/>
-    <jointpos name="left_upper_lid_pos" joint="left_upper_lid"/>
-    <jointpos name="right_upper_lid_pos" joint="right_upper_lid"/>
-    <jointpos name="left_eye_tilt_pos" joint="left_eye_tilt"/>
-    <jointpos name="right_eye_tilt_pos" joint="right_eye_tilt"/>
-    <!-- The robot's neck, eye and lid angles, for an analysis of its motion at the
-         physics rate (hri_sim/physics/gaze_trace.py): the head's share of a gaze
-         shift and the blinks that come with it. -->
+    <!-- The robot's joint angles: first the upper lids' and the eyes' tilt (whether a
+         lid covers a pupil, every physics step: hri_sim/physics/world.py LID_SENSORS),
+         then the rest, for an analysis of its motion at the physics rate
+         (hri_sim/physics/gaze_trace.py: the head's share of a gaze shift and the
+         blinks that come with it). -->
+    <jointpos name="left_upper_lid_q" joint="left_upper_lid"/>
+    <jointpos name="right_upper_lid_q" joint="right_upper_lid"/>
+    <jointpos name="left_eye_tilt_q" joint="left_eye_tilt"/>
+    <jointpos name="right_eye_tilt_q" joint="right_eye_tilt"/>
     <jointpos name="neck_pan_q" joint="neck_pan"/>
     <jointpos name="neck_tilt_q" joint="neck_tilt"/>
     <jointpos name="left_eye_pan_q" joint="left_eye_pan"/>
-    <jointpos name="left_eye_tilt_q" joint="left_eye_tilt"/>
     <jointpos name="right_eye_pan_q" joint="right_eye_pan"/>
-    <jointpos name="right_eye_tilt_q" joint="right_eye_tilt"/>
-    <jointpos name="left_upper_lid_q" joint="left_upper_lid"/>
-    <jointpos name="right_upper_lid_q" joint="right_upper_lid"/>
   </sensor>
 
   <keyframe>

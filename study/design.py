@@ -44,8 +44,7 @@ RATE_CLIP = (0.05, 0.8)
 MIN_SECONDS, MAX_SECONDS = 1.0, 86_400.0     # a session of at least three control steps
 SESSION_OPTIONS = ("scene", "wizard_delay_steps", "wizard_error", "eyelids",
                    "eye_contact_tolerance_deg", "physics_hz", "backend", "perception_camera",
-                   "robot_gaze_input")
-                   "motion")
+                   "robot_gaze_input", "motion")
 
 #: One of a participant's paired sessions: (policy, perception).
 Arm = tuple[str, str]

@@ -340,8 +340,8 @@ MODULES = {(run.page, first) for run in RUNS for first, _ in run.modules}
 MIN_RUNS = {"docs/getting-started.md": 1, "docs/sessions.md": 1, "docs/perception.md": 1,
             "docs/recordings.md": 1, "docs/studies.md": 1, "docs/power.md": 1, "docs/policies.md": 4,
             "docs/model.md": 1, "docs/logs.md": 1, "docs/participants.md": 2,
-            "docs/assist.md": 1, "docs/environments.md": 1, "docs/robots.md": 1}
-            "docs/assist.md": 1, "docs/environments.md": 1, "docs/motion.md": 1}
+            "docs/assist.md": 1, "docs/environments.md": 1, "docs/robots.md": 1,
+            "docs/motion.md": 1}
 
 
 def _run_for(block: Block, runs=RUNS) -> Run | None:

@@ -74,8 +74,8 @@ GAZE_SENSORS = tuple(f"{c}_zaxis" for c in GAZE_CAMERAS) + tuple(f"{c}_pos" for 
     + tuple(f"{s}_pos" for s in GAZE_SITES)
 # Then the angles a lid covers a pupil by (one value each): upper lids, eye tilts, in
 # EYE_NAMES order.
-LID_SENSORS = ("left_upper_lid_pos", "right_upper_lid_pos", "left_eye_tilt_pos",
-               "right_eye_tilt_pos")
+LID_SENSORS = ("left_upper_lid_q", "right_upper_lid_q", "left_eye_tilt_q",
+               "right_eye_tilt_q")
 
 DEFAULT_PHYSICS_DT = 0.002
 DEFAULT_EYE_CONTACT_DEG = 5.0  # the "cone of gaze" people accept as eye contact is
