@@ -206,8 +206,8 @@ def test_the_live_stream_gets_each_steps_rows_as_the_step_ends(tmp_path):
     # Step k's signals are sent before the frames of the steps after it are logged.
     first = next(i for i, (p, b) in enumerate(order)
                  if p == "interaction/connection" and "step" in b.schema.names)
-    later_frames = [i for i, (p, b) in enumerate(order) if p == "cameras/scene/image"
-                    and b.column("step").to_pylist()[0] >= 2]
+    later_frames = [i for i, (p, b) in enumerate(order) if p == "cameras/scene/video"
+                    and "step" in b.schema.names and b.column("step").to_pylist()[0] >= 2]
     assert later_frames and first < min(later_frames)
     assert read_recording(live_file).scalar("interaction/connection") == pytest.approx(
         result.signals.x[:, 0], abs=0)

@@ -13,6 +13,7 @@ import rerun.chunk as rrc
 
 from controllers.errors import InvalidInput
 from hri_sim.commands.inspect import inspect_recording
+from hri_sim.recording.frames import read_camera_frames
 from hri_sim.recording.reader import read_recording, recording_ids
 from hri_sim.recording.recorder import (
     RecordingOptions,
@@ -73,8 +74,25 @@ def test_the_recording_holds_frames_scene_signals_and_properties(recorded):
     assert views["3D scene"] == ("3D", "world") and views["session"][0] == "TextDocument"
 
 
-def test_frames_are_jpeg_at_the_requested_size(recorded):
-    reader = rrc.RrdReader(recorded / "session.rrd")
+def test_frames_are_an_h264_stream_at_the_requested_size(recorded):
+    from hri_sim.physics.video import SampleDecoder
+    frames = read_camera_frames(recorded / "session.rrd")["left_eye"]
+    assert frames.video and len(frames) == SECONDS * FPS
+    codec = [c.to_record_batch() for c in rrc.RrdReader(recorded / "session.rrd").stream()
+             if c.entity_path == "/cameras/left_eye/video"
+             and "VideoStream:codec" in c.to_record_batch().schema.names]
+    assert codec and codec[0].column("VideoStream:codec").to_pylist()[0] is not None
+    assert frames.keyframes[0] and frames.keyframes.sum() == SECONDS   # one a second at 5 fps
+    frame = SampleDecoder().decode(frames.payloads[0])
+    assert frame.shape == (240, 320, 3)
+    assert frame.std() > 5            # a picture, not a blank
+
+
+def test_frames_are_jpeg_images_with_no_video(tmp_path):
+    path = tmp_path / "images.rrd"
+    run_session(SessionConfig(seconds=1, seed=4),
+                recorder=SessionRecorder(path, RecordingOptions(fps=5, video=False)))
+    reader = rrc.RrdReader(path)
     for chunk in reader.stream():
         if chunk.entity_path == "/cameras/left_eye/image":
             batch = chunk.to_record_batch()
@@ -83,6 +101,8 @@ def test_frames_are_jpeg_at_the_requested_size(recorded):
             frame = cv2.imdecode(np.frombuffer(blob, np.uint8), cv2.IMREAD_COLOR)
             assert frame.shape == (240, 320, 3)
             assert frame.std() > 5            # an image, not a blank
+            assert read_recording(path).images == {c: 5 for c in ("left_eye", "human_view",
+                                                                    "scene")}
             return
     pytest.fail("no left_eye frame")
 
@@ -227,22 +247,30 @@ def test_recording_does_not_change_the_session(tmp_path):
     assert strip(plain) == strip(recorded)
 
 
-def test_frames_rendered_by_workers_equal_frames_rendered_in_process(tmp_path):
+@pytest.mark.parametrize("video", [True, False], ids=["video", "images"])
+def test_frames_rendered_by_workers_equal_frames_rendered_in_process(tmp_path, video):
+    """Images are the same bytes whichever process renders them. A video's GOPs are
+    encoded each by a fresh encoder; the GOP a second worker encodes was measured to
+    differ from the in-process one at about 60 dB PSNR (not bit for bit), so the
+    decoded frames are compared."""
     def left_eye_frames(workers):
         path = tmp_path / f"w{workers}.rrd"
-        run_session(SessionConfig(seconds=2, seed=6),
-                    recorder=SessionRecorder(path, RecordingOptions(fps=5, render_workers=workers)))
-        frames = {}
-        for chunk in rrc.RrdReader(path).stream():
-            if chunk.entity_path == "/cameras/left_eye/image":
-                batch = chunk.to_record_batch()
-                for t, blob in zip(batch.column("sim_time").cast("int64").to_pylist(),
-                                   batch.column("EncodedImage:blob").to_pylist()):
-                    frames[t] = bytes(blob[0])
+        run_session(SessionConfig(seconds=3, seed=6),
+                    recorder=SessionRecorder(path, RecordingOptions(fps=5, render_workers=workers,
+                                                                    video=video)))
+        frames = read_camera_frames(path)["left_eye"]
+        assert frames.video == video and len(frames) == 15
         return frames
 
     in_process, pooled = left_eye_frames(0), left_eye_frames(2)
-    assert len(in_process) == 10 and in_process == pooled
+    assert in_process.times.tolist() == pooled.times.tolist()
+    if not video:
+        assert in_process.payloads == pooled.payloads
+    else:
+        from hri_sim.physics.video import psnr
+        a, b = in_process.decoded(range(15)), pooled.decoded(range(15))
+        assert min(psnr(a[i], b[i]) for i in range(15)) >= 50
+        assert in_process.payloads[:5] == pooled.payloads[:5]     # the first worker's GOP
 
 
 def test_a_recording_file_that_cannot_be_created_is_an_os_error_naming_it(tmp_path):

@@ -109,7 +109,7 @@ def test_render_workers_draw_the_appearance_the_session_gave_its_model(looking_a
     pool = render_pool.RenderPool(world.scene_path, 160, 120, CAMERAS, 1)
     try:
         pool.submit("frame", looking_away, (world.model.mat_rgba, world.model.light_diffuse))
-        [(key, jpegs)] = pool.finished(wait=True)
+        [(key, index, jpegs)] = pool.finished(wait=True)
     finally:
         pool.close()
     import cv2

@@ -1,11 +1,11 @@
 """Make docs/images/frames.png, the front page's picture, from a real session recording.
 
-    hri-sim session --seconds 30 --seed 2 --fps 30 --out logs/frames
+    hri-sim session --seconds 30 --seed 2 --fps 30 --no-video --out logs/frames
     python docs/scripts/make_frames.py logs/frames/session.rrd docs/images/frames.png
 
-It picks, from the recording alone: the robot's left-eye view in mutual gaze,
-while it looks away, and in the middle of a blink (lids closed); the
-participant's view of the robot; and the scene camera.
+It reads JPEG frames (record with --no-video). It picks, from the recording alone:
+the robot's left-eye view in mutual gaze, while it looks away, and in the middle of
+a blink (lids closed); the participant's view of the robot; and the scene camera.
 """
 
 from __future__ import annotations

@@ -38,14 +38,17 @@ PD_MODES = {"both": ("compiled", "python"), "compiled": ("compiled",), "python":
 
 def run(seconds: float = 90.0, runs: int = 5, kinematic: bool = False, goal: str = "connection",
         render: bool = False, pd: str | None = None, out=print, perception: str = "truth",
-        perception_camera: str = "shoulder", connect: bool = False) -> dict:
-    """pd: "both" (default without rendering), "compiled" (default with it) or "python"."""
+        perception_camera: str = "shoulder", connect: bool = False, video: bool = True) -> dict:
+    """pd: "both" (default without rendering), "compiled" (default with it) or "python".
+    video: with ``render``, each camera an H.264 stream (the default), else JPEG images;
+    the camera frames' own size is reported besides the file's."""
     from hri_sim.recording.recorder import RecordingOptions, SessionRecorder
     from hri_sim.commands.inspect import inspect_recording
     from hri_sim.session import SessionConfig, run_session
     out(f"machine: {describe_machine()}")
     mode = "kinematic" if kinematic else "physics"
-    what = "recorded, 3 cameras at 10 fps 320x240" if render else "no recording"
+    what = (f"recorded, 3 cameras at 10 fps 320x240 as {'H.264 video' if video else 'JPEG images'}"
+            if render else "no recording")
     pd = pd or ("compiled" if render or perception == "camera" else "both")
     modes = ("python",) if kinematic else PD_MODES[pd]
     if connect:
@@ -60,7 +63,7 @@ def run(seconds: float = 90.0, runs: int = 5, kinematic: bool = False, goal: str
     walls: dict[str, list[float]] = {m: [] for m in modes}
     cpus: dict[str, list[float]] = {m: [] for m in modes}
     render_cpus: list[float] = []
-    sizes, inspects, accuracy, frame_ms = [], [], [], []
+    sizes, frame_sizes, inspects, accuracy, frame_ms = [], [], [], [], []
     # A short session in each mode first, untimed: loading the compiled PD and
     # starting the render workers happen once a process (as in a study's worker).
     if render:
@@ -75,7 +78,8 @@ def run(seconds: float = 90.0, runs: int = 5, kinematic: bool = False, goal: str
             if not render:
                 return None
             live = receiver.stream(path.stem) if m == "streamed" else None
-            return SessionRecorder(path, RecordingOptions(render=not kinematic), live=live)
+            return SessionRecorder(path, RecordingOptions(render=not kinematic,
+                                                          video=video or kinematic), live=live)
 
         def config_for(seconds: float, seed: int, m: str) -> SessionConfig:
             # The PD and the camera act only on the physics and the camera's perception.
@@ -113,10 +117,12 @@ def run(seconds: float = 90.0, runs: int = 5, kinematic: bool = False, goal: str
                 line += f" + {render_cpus[-1]:.2f} s CPU rendering"
             if render:
                 sizes.append(path.stat().st_size / 1e6)
+                frame_sizes.append(sum(recorder.frame_bytes.values()) / 1e6)
                 t1 = time.perf_counter()
                 inspect_recording(path)
                 inspects.append(time.perf_counter() - t1)
                 line += (f", {sizes[-1]:.1f} MB ({sizes[-1] * 60 / seconds:.1f} MB per simulated "
+                         f"minute; its camera frames {frame_sizes[-1] * 60 / seconds:.2f} MB per "
                          f"minute), inspect {inspects[-1]:.2f} s")
             out(line)
         if receiver is not None:
@@ -156,8 +162,10 @@ def run(seconds: float = 90.0, runs: int = 5, kinematic: bool = False, goal: str
             f"{result['perception_frame_ms']:.1f} ms a frame (face and pose, without rendering)")
     if render:
         result.update(mb_per_minute=float(np.median(sizes)) * 60 / seconds,
+                      frames_mb_per_minute=float(np.median(frame_sizes)) * 60 / seconds,
                       inspect_s=float(np.median(inspects)))
-        out(f"median recording: {result['mb_per_minute']:.1f} MB per simulated minute; "
+        out(f"median recording: {result['mb_per_minute']:.1f} MB per simulated minute, of "
+            f"which the camera frames {result['frames_mb_per_minute']:.2f} MB; "
             f"median inspect: {result['inspect_s']:.2f} s")
     return result
 

@@ -29,6 +29,8 @@ COMMANDS: dict[str, Command] = {c.name: c for c in (
     Command("session", "run one simulated participant session", "hri_sim.commands.session"),
     Command("inspect", "recompute a recording's statistics from the file",
             "hri_sim.commands.inspect"),
+    Command("export", "a recording's camera frames as an MP4 clip and a contact sheet",
+            "hri_sim.commands.export"),
     Command("study", "run a simulated participant study", "hri_sim.commands.study"),
     Command("assist", "Scenario I: the assistive robot's MPC and its world",
             "hri_sim.commands.assist"),

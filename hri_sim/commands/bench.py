@@ -19,7 +19,8 @@ def _bench_session(args) -> int:
     from hri_sim.bench import session
     session.run(seconds=args.seconds, runs=args.runs, kinematic=args.kinematic, goal=args.goal,
                 render=args.render, pd=args.pd, perception=args.perception,
-                perception_camera=args.perception_camera, connect=args.connect)
+                perception_camera=args.perception_camera, connect=args.connect,
+                  video=args.video)
     return 0
 
 
@@ -77,7 +78,7 @@ def add_parser(sub) -> None:
     s.add_argument("--pd", choices=("both", "compiled", "python"), default=None,
                    help="the PD of the physics: both side by side (default without --render), "
                         "compiled (default with it), or python (the reference)")
-    flags.add(s, "perception", "perception-camera")
+    flags.add(s, "perception", "perception-camera", "video")
     s.add_argument("--connect", action="store_true",
                    help="with --render: each seed also streamed live to a Rerun receiver the "
                         "benchmark starts, against the recorded-only session")

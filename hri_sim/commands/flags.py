@@ -18,6 +18,7 @@ from pathlib import Path
 from controllers.eye_contact.model import GOALS
 from hri_sim.perception.base import PERCEPTIONS
 from hri_sim.perception.camera import PERCEPTION_CAMERAS
+from hri_sim.physics.video import DEFAULT_CRF
 
 #: The largest seed taken: NumPy's SeedSequence takes any non-negative integer; a
 #: seed is kept exactly (recorded as text where a format's integers are 64-bit).
@@ -165,6 +166,20 @@ def _flags() -> dict[str, tuple[tuple[str, ...], dict]]:
         "wizard-error": (("--wizard-error",), dict(
             type=float, default=0.05, metavar="P",
             help="the wizard's chance of a wrong report per step (default: %(default)s)")),
+        # recordings
+        "video": (("--video",), dict(action=argparse.BooleanOptionalAction, default=True,
+                                     help="each camera recorded as an H.264 video stream "
+                                          "(the default; Rerun's native viewer decodes it "
+                                          "with an FFmpeg 5.1+ on PATH), or with --no-video "
+                                          "each frame a JPEG image (about 4x larger)")),
+        "video-crf": (("--video-crf",), dict(type=int_in(0, 51), default=DEFAULT_CRF,
+                                             metavar="CRF",
+                                             help="the video's quality, x264's constant rate "
+                                                  "factor: lower is better and larger "
+                                                  "(default: %(default)s)")),
+        "recording": (("--recording",), dict(default=None, metavar="ID",
+                                             help="which recording, in a file that holds "
+                                                  "several (a study's --save)")),
         # outputs
         "out": (("--out",), dict(type=Path, default=None, help="output folder")),
         "overwrite": (("--overwrite",), dict(action="store_true",

@@ -8,7 +8,7 @@ from pathlib import Path
 
 from hri_sim.assist.inspect import inspect_assist
 from hri_sim.assist.recording import APPLICATION_ID as ASSIST_APPLICATION_ID
-from hri_sim.commands import command_parser
+from hri_sim.commands import command_parser, flags
 from hri_sim.commands.errors import UserError
 from hri_sim.recording.reader import check_complete, read_recording
 from hri_sim.recording.recorder import APPLICATION_ID as SESSION_APPLICATION_ID
@@ -22,8 +22,7 @@ def add_parser(sub) -> None:
     p = command_parser(sub, "inspect", __doc__)
     p.add_argument("file", metavar="FILE.rrd",
                    help="a session recording (session.rrd) or an assist recording (assist.rrd)")
-    p.add_argument("--recording", default=None, metavar="ID",
-                   help="which recording, in a file that holds several (a study's --save)")
+    flags.add(p, "recording")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(run=run)
 

@@ -56,6 +56,7 @@ def add_parser(sub) -> None:
     r.add_argument("--render-workers", type=flags.int_in(0, 64), default=None, metavar="N",
                    help="processes that render frames (default: one per core, up to 4; "
                         "0: in the session's own process)")
+    flags.add(r, "video", "video-crf")
     flags.add(p, "out", "overwrite", "json",
               out={"help": "output folder (default: logs/session-GOAL-SEED); a re-run "
                            "replaces its previous results as a whole"},
@@ -83,7 +84,8 @@ def _run(args, print_result) -> RecordedRun:
     perception(config.perception).check_resources(config)   # its models, camera, frame size
     options = RecordingOptions(
         render=not (args.no_render or config.kinematic), width=args.size[0], height=args.size[1],
-        fps=args.fps, render_workers=args.render_workers)
+        fps=args.fps, render_workers=args.render_workers, video=args.video,
+        video_crf=args.video_crf)
     if options.render or perception(config.perception).needs_world:
         check_rendering()                                          # before any work
     if options.render:
@@ -116,7 +118,7 @@ def _write_session(args, config: SessionConfig, options: RecordingOptions, out: 
         summary = result.summary()
         if options.render:
             summary.update(render=True, fps=options.fps, width=options.width,
-                           height=options.height)
+                           height=options.height, video=options.video)
         write_figure(staging, "session", session_figure(result))
         write_json(staging / "summary.json", summary)
     return summary

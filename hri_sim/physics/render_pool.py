@@ -3,8 +3,12 @@
 Software rasterising takes 7-8 ms a 320x240 frame on one core, while a
 session's physics needs well under one core: the session sends each frame's joint
 positions (a few hundred bytes) to a worker, which has its own copy of the model
-and its own EGL context, renders the cameras and returns JPEG bytes. Frames come
-back in any order; each carries its time.
+and its own EGL context, renders the cameras and returns each camera's frame encoded
+(hri_sim.physics.video.FrameEncoding): JPEG bytes, or a sample of its camera's H.264
+stream. Video frames are encoded a group of pictures (GOP) at a time, so each worker
+has its own queue and every frame of a GOP goes to one worker, in order; images go
+round the workers one frame at a time. Frames come back in any order; each carries
+its key and its index.
 """
 
 from __future__ import annotations
@@ -22,8 +26,8 @@ from hri_sim.infra.errors import SetupError
 _STOP = None
 
 
-def _worker(scene: str, width: int, height: int, cameras: tuple[str, ...], tasks, results,
-            parent_pid: int) -> None:
+def _worker(scene: str, width: int, height: int, cameras: tuple[str, ...], video, tasks,
+            results, parent_pid: int) -> None:
     import signal
 
     from hri_sim.infra.lifecycle import die_with_parent
@@ -38,39 +42,52 @@ def _worker(scene: str, width: int, height: int, cameras: tuple[str, ...], tasks
     import mujoco
 
     from hri_sim.physics.rendering import CameraRenderer
+    from hri_sim.physics.video import FrameEncoding
     from hri_sim.physics.world import load_model
     try:
         model = load_model(scene)
         data = mujoco.MjData(model)
         renderer = CameraRenderer(model, width, height, cameras)
+        encoding = FrameEncoding(cameras, width, height, *(video or ()))
     except Exception as exc:  # noqa: BLE001 - reported to the session, which raises it
         results.put(("error", str(exc)))
         return
     results.put(("ready", None))
     while (task := tasks.get()) is not _STOP:
-        key, qpos, look = task
+        key, index, qpos, look = task
         data.qpos[:] = qpos
         model.mat_rgba[:], model.light_diffuse[:] = look    # the session's appearance
         mujoco.mj_kinematics(model, data)
         mujoco.mj_camlight(model, data)
-        results.put(("frame", (key, {name: renderer.jpeg(data, name) for name in cameras})))
+        try:
+            encoded = encoding.encode(index, {name: renderer.render(data, name)
+                                              for name in cameras})
+        except Exception as exc:  # noqa: BLE001 - reported to the session, which raises it
+            results.put(("error", f"encoding frame {index}: {exc}"))
+            continue
+        results.put(("frame", (key, index, encoded)))
     renderer.close()
 
 
 class RenderPool:
-    """Workers rendering ``cameras`` of the scene at ``scene`` from joint positions."""
+    """Workers rendering ``cameras`` of the scene at ``scene`` from joint positions.
+
+    video: (fps, crf) to encode each camera's frames as an H.264 stream at that rate and
+    quality (hri_sim.physics.video), or None for JPEG images."""
 
     def __init__(self, scene: str | Path, width: int, height: int, cameras: tuple[str, ...],
-                 workers: int):
-        self.settings = (width, height, tuple(cameras), workers)
+                 workers: int, video: tuple[float, int] | None = None):
+        from hri_sim.physics.video import FrameEncoding
+        self.settings = (width, height, tuple(cameras), workers, video)
         self.owner = os.getpid()              # a forked child must not use its parent's pool
+        self.gop = FrameEncoding((), width, height, *(video or ())).gop
         context = mp.get_context("spawn")     # a fresh process: its own GL context
-        self._tasks = context.Queue()
+        self._tasks = [context.Queue() for _ in range(workers)]
         self._results = context.Queue()
         self._workers = [context.Process(target=_worker, daemon=True,
-                                         args=(str(scene), width, height, cameras, self._tasks,
+                                         args=(str(scene), width, height, cameras, video, tasks,
                                                self._results, os.getpid()))
-                         for _ in range(workers)]
+                         for tasks in self._tasks]
         for w in self._workers:
             w.start()
         self._pending = 0
@@ -97,15 +114,20 @@ class RenderPool:
             self._frames.append(payload)
         return True
 
-    def submit(self, key, qpos: np.ndarray, look: tuple[np.ndarray, np.ndarray]) -> None:
-        """A frame of the scene at ``qpos`` as it looks in the session: ``look`` is its
-        model's (mat_rgba, light_diffuse), which hri_sim.physics.appearance may have changed
-        from the scene file's (a pool also outlives one session)."""
-        self._tasks.put((key, np.array(qpos), (np.array(look[0]), np.array(look[1]))))
+    def submit(self, key, qpos: np.ndarray, look: tuple[np.ndarray, np.ndarray],
+               index: int = 0) -> None:
+        """Frame ``index`` of the session (0, 1, ...), the scene at ``qpos`` as it looks in
+        the session: ``look`` is its model's (mat_rgba, light_diffuse), which
+        hri_sim.physics.appearance may have changed from the scene file's (a pool also
+        outlives one session). A session's video frames must be submitted in order."""
+        worker = (index // self.gop) % len(self._tasks)
+        self._tasks[worker].put((key, index, np.array(qpos),
+                                 (np.array(look[0]), np.array(look[1]))))
         self._pending += 1
 
     def finished(self, wait: bool = False) -> list:
-        """The frames rendered so far (all of them, when ``wait``): [(key, {camera: jpeg})]."""
+        """The frames rendered so far (all of them, when ``wait``): [(key, index, {camera:
+        bytes})], the bytes a JPEG image or an H.264 sample."""
         while self._receive(block=False):
             pass
         while wait and self._pending:
@@ -114,8 +136,8 @@ class RenderPool:
         return frames
 
     def close(self) -> None:
-        for _ in self._workers:
-            self._tasks.put(_STOP)
+        for tasks in self._tasks:
+            tasks.put(_STOP)
         for w in self._workers:
             w.join(timeout=5)
             if w.is_alive():
@@ -145,25 +167,26 @@ _shared: dict[tuple, RenderPool] = {}
 
 
 def shared_pool(scene: str | Path, width: int, height: int, cameras: tuple[str, ...],
-                workers: int) -> RenderPool:
+                workers: int, video: tuple[float, int] | None = None) -> RenderPool:
     """A pool for these settings: the one an earlier session released, or a new one."""
     for stale in [k for k, p in _shared.items() if p.owner != os.getpid()]:
         del _shared[stale]                    # inherited through fork: the parent's to close
-    key = (str(Path(scene).resolve()), width, height, tuple(cameras), workers)
+    key = (str(Path(scene).resolve()), width, height, tuple(cameras), workers, video)
     pool = _shared.pop(key, None)
     if pool is not None and not pool.alive():
         pool.close()
         pool = None
     for other in list(_shared):               # one idle pool at a time, not one per setting
         _shared.pop(other).close()
-    return pool if pool is not None else RenderPool(scene, width, height, cameras, workers)
+    return pool if pool is not None else RenderPool(scene, width, height, cameras, workers,
+                                                    video)
 
 
 def release_pool(pool: RenderPool, scene: str | Path, reuse: bool = True) -> None:
     """Keep an idle pool for the next session of this process (closed at exit), else close it."""
     if reuse and pool.idle and pool.alive():
-        w, h, cameras, n = pool.settings
-        _shared[(str(Path(scene).resolve()), w, h, tuple(cameras), n)] = pool
+        w, h, cameras, n, video = pool.settings
+        _shared[(str(Path(scene).resolve()), w, h, tuple(cameras), n, video)] = pool
     else:
         pool.close()
 

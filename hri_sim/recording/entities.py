@@ -135,6 +135,26 @@ def log_static_scene(rec, model, options: RecordingOptions) -> None:
                 static=True)
 
 
+def camera_entity(camera: str, video: bool) -> str:
+    """Where a camera's frames go: its H.264 stream, or its JPEG images."""
+    return f"cameras/{camera}/{'video' if video else 'image'}"
+
+
+def log_video_codecs(rec, cameras) -> None:
+    """Each camera's stream codec, H.264, once (static: it never changes)."""
+    for camera in cameras:
+        rec.log(camera_entity(camera, video=True), rr.VideoStream(codec=rr.VideoCodec.H264),
+                static=True)
+
+
+def camera_frame(payload: bytes, video: bool, keyframe: bool):
+    """One camera frame as Rerun takes it: a sample of its stream (stamped with the
+    current time: its presentation time), or a JPEG image."""
+    if video:
+        return rr.VideoStream.from_fields(sample=payload, is_keyframe=keyframe)
+    return rr.EncodedImage(contents=payload, media_type="image/jpeg")
+
+
 def log_perception(rec, result, dt: float) -> None:
     """The camera perceiver's frames and its statistics (nothing for other perceivers)."""
     series = getattr(result, "perception_series", {})

@@ -18,6 +18,7 @@ from hri_sim.infra.errors import InputFileError, first_line
 from hri_sim.infra.files import check_regular_file
 
 SCALARS = "Scalars:scalars"
+VIDEO_SAMPLE = "VideoStream:sample"
 #: The application ids of a session's recordings (hri_sim.recording.recorder.APPLICATION_ID) and
 #: of ``hri-sim assist``'s; a recording of any other is another program's.
 #: What a path that is neither a regular file nor a folder is, by what stat says of it.
@@ -36,7 +37,7 @@ class RecordingContents:
     path: Path
     properties: dict
     series: dict[str, Series]
-    images: dict[str, int]
+    images: dict[str, int]              # camera frames by camera: images or video samples
     entities: set[str]
     application_id: str = ""
     #: Series styles (static SeriesLines) by entity: names, colours (0xRRGGBBAA), widths.
@@ -160,6 +161,9 @@ def _read(path: Path, rrc, recording_id: str | None) -> RecordingContents:
             entities.add(entity)
             if entity.startswith("cameras/") and entity.endswith("/image"):
                 images[entity.split("/")[1]] += batch.num_rows
+            elif entity.startswith("cameras/") and VIDEO_SAMPLE in names:
+                # A camera's video stream: its frames are its samples (not its static codec).
+                images[entity.split("/")[1]] += batch.num_rows - batch.column(VIDEO_SAMPLE).null_count
             elif SCALARS in names and "step" in names:
                 s = series[entity]
                 s.steps.extend(batch.column("step").to_pylist())

@@ -6,8 +6,11 @@ Entity paths (one list, here):
   ``world/<body>/<geom>``: its visual geoms, logged once (static) as Rerun
   primitives with their local pose; ``world/<body>/<camera>``: the cameras, as
   static pinholes with their local pose (MuJoCo cameras look along -z, y up: RUB).
-- ``cameras/<camera>/image``: offscreen renders (JPEG) of ``left_eye`` (what the
-  robot sees), ``human_view`` (what the participant sees) and ``scene``.
+- ``cameras/<camera>/video``: offscreen renders of ``left_eye`` (what the robot
+  sees), ``human_view`` (what the participant sees) and ``scene``, each camera one
+  H.264 ``VideoStream`` (its codec static, one sample a frame, stamped at the frame's
+  time, a keyframe every second: hri_sim.physics.video); ``cameras/<camera>/image``
+  instead with ``video=False``: each frame a JPEG image.
 - ``interaction/{connection, awkwardness, d, z, u0 .. u4}``: the plant, per step.
 - ``human/gaze`` (true), ``human/perceived_gaze`` (what the MPC was told).
 - ``cameras/perception/image``: with ``--perception camera``, the frame the
@@ -59,10 +62,12 @@ import rerun as rr
 from controllers.errors import InvalidInput
 from hri_sim.physics.render_pool import default_render_workers, release_pool, shared_pool
 from hri_sim.physics.rendering import CAMERAS, CameraRenderer
-from hri_sim.recording.entities import (SIM_TIME, STEP, body_path, log_perception,
-                                        log_perception_series, log_perception_statistics,
-                                        log_properties, log_solves, log_static_scene,
-                                        log_steps, quat_wxyz_to_xyzw, send_perception_frames)
+from hri_sim.physics.video import DEFAULT_CRF, FrameEncoding, check_crf, check_video_size
+from hri_sim.recording.entities import (SIM_TIME, STEP, body_path, camera_entity, camera_frame,
+                                        log_perception, log_perception_series,
+                                        log_perception_statistics, log_properties, log_solves,
+                                        log_static_scene, log_steps, log_video_codecs,
+                                        quat_wxyz_to_xyzw, send_perception_frames)
 from hri_sim.recording.layout import (default_horizon, log_joint_styles, log_series_styles,
                                       make_blueprint)
 from hri_sim.recording.rrd_file import (CHECK_WRITES_EVERY, check_file_complete, close_file,
@@ -82,6 +87,8 @@ class RecordingOptions:
     sample_hz: float = 30.0          # body poses and joint signals
     render_workers: int | None = None  # processes rendering frames; None: one per core
                                        # (up to 4); 0: render in the session's process
+    video: bool = True               # each camera an H.264 stream; False: JPEG images
+    video_crf: int = DEFAULT_CRF     # the streams' quality (x264's CRF: lower is better)
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.fps) and self.fps > 0):
@@ -92,22 +99,37 @@ class RecordingOptions:
             raise InvalidInput(f"frame size: expected positive, got {self.width}x{self.height}")
         if self.render_workers is not None and self.render_workers < 0:
             raise InvalidInput(f"render_workers: expected >= 0, got {self.render_workers}")
+        check_crf(self.video_crf)
+        if self.render and self.video:
+            check_video_size(self.width, self.height)
+        if not self.video and self.video_crf != DEFAULT_CRF:
+            raise InvalidInput("video_crf (--video-crf): acts only on video frames (not with "
+                               "--no-video)")
         if not self.render:
             # The frames' settings act only on rendered frames: one that differs from its
             # default would be taken for one that acted (as SessionConfig's settings).
             for name, flag in (("fps", "--fps"), ("width", "--size"), ("height", "--size"),
-                               ("render_workers", "--render-workers")):
+                               ("render_workers", "--render-workers"), ("video", "--no-video"),
+                               ("video_crf", "--video-crf")):
                 if getattr(self, name) != RecordingOptions.__dataclass_fields__[name].default:
                     raise InvalidInput(f"{name} ({flag}): acts only on rendered frames (not with "
                                     f"--kinematic or --no-render)")
 
     def describe(self) -> dict:
-        """The settings that change what is recorded, as plain values; the frames' size
-        and rate are None when no frames are rendered."""
-        frames = {"width": int(self.width), "height": int(self.height), "fps": float(self.fps)}
+        """The settings that change what is recorded, as plain values; the frames' size,
+        rate and encoding are None when no frames are rendered (the video's quality, too,
+        when they are images)."""
+        frames = {"width": int(self.width), "height": int(self.height), "fps": float(self.fps),
+                  "video": bool(self.video)}
         return {"render": bool(self.render),
                 **(frames if self.render else dict.fromkeys(frames)),
+                "video_crf": int(self.video_crf) if self.render and self.video else None,
                 "sample_hz": float(self.sample_hz)}
+
+    @property
+    def video_settings(self) -> tuple[float, int] | None:
+        """(fps, crf) of the cameras' H.264 streams, or None (no frames, or images)."""
+        return (float(self.fps), int(self.video_crf)) if self.render and self.video else None
 
 
 def recording_id_for(config, options: RecordingOptions) -> str:
@@ -151,9 +173,15 @@ class SessionRecorder:
         self.rec = rr.RecordingStream(APPLICATION_ID, recording_id=self.recording_id)
         self._dir_fd = save_to(self.rec, self._tmp)
         self._renderer: CameraRenderer | None = None
+        self._encoding: FrameEncoding | None = None     # the frames' encoding, in process
         self._pool = None
         self._world = None
         self.frames = {name: 0 for name in CAMERAS}
+        self.frame_bytes = {name: 0 for name in CAMERAS}   # the encoded frames' size
+        self._submitted = 0                 # frames asked for (the next frame's index)
+        self._arrived: dict[int, tuple] = {}    # frames rendered ahead of one still missing
+        self._logged = 0                    # frames logged (the next one to log)
+        self._gop = 1
         self._sample_t: list[float] = []
         self._sample_step: list[int] = []
         self._poses: list[np.ndarray] = []
@@ -190,13 +218,20 @@ class SessionRecorder:
         o = self.options
         if o.render:
             workers = default_render_workers() if o.render_workers is None else o.render_workers
+            video = o.video_settings
             if workers:
-                self._pool = shared_pool(world.scene_path, o.width, o.height, CAMERAS, workers)
+                self._pool = shared_pool(world.scene_path, o.width, o.height, CAMERAS, workers,
+                                         video)
+                self._gop = self._pool.gop
             else:
                 self._renderer = CameraRenderer(world.model, o.width, o.height)
+                self._encoding = FrameEncoding(CAMERAS, o.width, o.height, *(video or ()))
+                self._gop = self._encoding.gop
         for rec in self._streams:
             log_static_scene(rec, world.model, o)
             log_joint_styles(rec, world.joint_names)
+            if o.video_settings is not None:
+                log_video_codecs(rec, CAMERAS)
         if self.live is not None:       # the layout from the start (resent at the end)
             self.live.rec.send_blueprint(make_blueprint(render=o.render))
 
@@ -260,33 +295,51 @@ class SessionRecorder:
         self._joints.append(np.stack([w.data.qpos[w.qpos_idx], w.targets, w.torque]))
         if len(self._sample_t) % CHECK_WRITES_EVERY == 0:
             self._flush()               # a full disk ends the session now, not at its end
-        if physics_step % self.frame_every == 0:
+        rendering = self._pool is not None or self._renderer is not None
+        if rendering and physics_step % self.frame_every == 0:
+            index, key = self._submitted, (control_step, t)
+            self._submitted += 1
             if self._pool is not None:
-                self._pool.submit((control_step, t), d.qpos, (m.mat_rgba, m.light_diffuse))
-                for key, jpegs in self._pool.finished():
-                    self._log_frame(key, jpegs)
-            elif self._renderer is not None:
-                self._log_frame((control_step, t), {name: self._renderer.jpeg(d, name)
-                                                    for name in CAMERAS})
+                self._pool.submit(key, d.qpos, (m.mat_rgba, m.light_diffuse), index)
+                for frame in self._pool.finished():
+                    self._frame_arrived(*frame)
+            else:
+                self._frame_arrived(key, index, self._encoding.encode(
+                    index, {name: self._renderer.render(d, name) for name in CAMERAS}))
 
-    def _log_frame(self, key: tuple[int, float], jpegs: dict[str, bytes]) -> None:
+    def _frame_arrived(self, key: tuple[int, float], index: int, encoded: dict) -> None:
+        """Frames are logged in their order (a video stream's samples must come in it; the
+        workers return them in any): each as soon as the ones before it are in."""
+        self._arrived[index] = (key, encoded)
+        while self._logged in self._arrived:
+            key, encoded = self._arrived.pop(self._logged)
+            self._log_frame(key, encoded, keyframe=self._logged % self._gop == 0)
+            self._logged += 1
+
+    def _log_frame(self, key: tuple[int, float], encoded: dict[str, bytes],
+                   keyframe: bool) -> None:
         control_step, t = key
+        video = self.options.video
         for rec in self._streams:
             rec.set_time(STEP, sequence=control_step)
             rec.set_time(SIM_TIME, duration=t)
-        for name, jpeg in jpegs.items():
-            image = rr.EncodedImage(contents=jpeg, media_type="image/jpeg")
+        for name, payload in encoded.items():
+            frame = camera_frame(payload, video, keyframe)
             for rec in self._streams:
-                rec.log(f"cameras/{name}/image", image)
+                rec.log(camera_entity(name, video), frame)
             self.frames[name] += 1
+            self.frame_bytes[name] += len(payload)
 
     # -- at the end ----------------------------------------------------------------
     def drain(self) -> None:
         """Wait for the frames still being rendered and log them (the session's last
         work; its wall time is taken after this)."""
         if self._pool is not None:
-            for key, jpegs in self._pool.finished(wait=True):
-                self._log_frame(key, jpegs)
+            for frame in self._pool.finished(wait=True):
+                self._frame_arrived(*frame)
+        if self._arrived:
+            raise RuntimeError(f"camera frames {sorted(self._arrived)} arrived, frame "
+                               f"{self._logged} never did")
 
     def finish(self, result) -> Path:
         """Log the session's signals from its result (its summary computed once, its
