@@ -64,8 +64,11 @@ def run_on_a_small_disk(tmp_path, size: str, *args: str) -> dict:
 
 
 CASES = {
-    # 20 s of frames make a 3.2 MB recording (measured), well past the 2 MB disk.
-    "session-rendered": ("2m", "session", "--seconds", "20", "--out", "DISK/run"),
+    # 20 s of frames make a 1.9 MB recording as video (measured), well past the 1 MB
+    # disk, and a 3.2 MB one as JPEG images, well past the 2 MB disk.
+    "session-rendered": ("1m", "session", "--seconds", "20", "--out", "DISK/run"),
+    "session-rendered-images": ("2m", "session", "--seconds", "20", "--no-video", "--out",
+                                "DISK/run"),
     "session-not-rendered": ("64k", "session", "--seconds", "20", "--no-render", "--out",
                              "DISK/run"),
     "session-kinematic": ("32k", "session", "--kinematic", "--seconds", "300", "--out", "DISK/run"),
