@@ -29,6 +29,8 @@ COMMANDS: dict[str, Command] = {c.name: c for c in (
     Command("session", "run one simulated participant session", "hri_sim.commands.session"),
     Command("inspect", "recompute a recording's statistics from the file",
             "hri_sim.commands.inspect"),
+    Command("export", "a recording's camera frames as an MP4 clip and a contact sheet",
+            "hri_sim.commands.export"),
     Command("study", "run a simulated participant study", "hri_sim.commands.study"),
     Command("power", "plan a study's size: power against N, by simulation",
             "hri_sim.commands.power"),

@@ -20,7 +20,7 @@ def _bench_session(args) -> int:
     session.run(seconds=args.seconds, runs=args.runs, kinematic=args.kinematic, goal=args.goal,
                 render=args.render, pd=args.pd, perception=args.perception,
                 perception_camera=args.perception_camera, connect=args.connect,
-                motion=args.motion)
+                motion=args.motion, video=args.video)
     return 0
 
 
@@ -102,7 +102,7 @@ def add_parser(sub) -> None:
     s.add_argument("--pd", choices=("both", "compiled", "python"), default=None,
                    help="the PD of the physics: both side by side (default without --render), "
                         "compiled (default with it), or python (the reference)")
-    flags.add(s, "perception", "perception-camera")
+    flags.add(s, "perception", "perception-camera", "video")
     s.add_argument("--motion", choices=("step", "human", "both"), default="step",
                    help="how the head moves (hri-sim session --motion), or both side by side "
                         "with one PD, to measure what the human motion costs (default: "
