@@ -161,6 +161,15 @@ class Participant:
     look_back_rate: float = 0.2
 
 
+def draw_rates(population, rng: np.random.Generator, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """n people's look-away and look-back rates from a population (the paper's: one
+    symmetric rate each, log-normal around 0.2 /s)."""
+    if population.is_paper:
+        rates = np.clip(RATE_MEDIAN * np.exp(RATE_LOG_SD * rng.standard_normal(n)), *RATE_CLIP)
+        return rates, rates
+    return population.draw(rng, n)
+
+
 def participants(design: StudyDesign) -> list[Participant]:
     """The participants in id order, with their conditions and traits."""
     root = np.random.SeedSequence(design.seed)
@@ -169,12 +178,7 @@ def participants(design: StudyDesign) -> list[Participant]:
     conditions = np.repeat(np.arange(len(design.conditions)), per_condition)
     conditions = np.random.default_rng(assign_seq).permutation(conditions)
     rng = np.random.default_rng(traits_seq)
-    if design.population.is_paper:
-        rates = np.clip(RATE_MEDIAN * np.exp(RATE_LOG_SD * rng.standard_normal(design.participants)),
-                        *RATE_CLIP)
-        away = back = rates
-    else:
-        away, back = design.population.draw(rng, design.participants)
+    away, back = draw_rates(design.population, rng, design.participants)
     low, high = design.seconds
     # Rounded to 0.1 s for readable tables, and kept inside the requested range.
     seconds = np.clip(np.round(rng.uniform(low, high, design.participants), 1), low, high)

@@ -3,6 +3,7 @@ original advanced it (``update_udz`` then ``update_x``)."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -65,3 +66,35 @@ def plant_step(model: EyeContactModel, state: InteractionState,
     x = np.asarray(state.x, dtype=float)
     x_next = (model.A @ x + model.B @ np.asarray(u, dtype=float)) * model.dt + x
     return InteractionState(x=(float(x_next[0]), float(x_next[1])), u=u, d=float(d), z=float(z))
+
+
+def reachable_range(model: EyeContactModel, steps: int | None = None
+                    ) -> tuple[tuple[float, float], tuple[float, float]]:
+    """(low, high) of connection and of awkwardness that ``steps`` plant steps from
+    x = 0 can reach (None: any number of steps, the limits).
+
+    Each step is x' = a x + dt B u with a = 1 + dt A_ii, so x stays within the
+    geometric sum of the smallest and largest increment dt B u over the inputs u. One
+    kind of step is rare: staring while looking away (g = 0, u3 = 1: the one-step lag
+    of the staring flag, the step that ends a stare), which needs a new run of at least
+    b_z / dt looks before it can recur; its excess over the other steps' extreme counts
+    once per such gap. For the original's constants: connection -8 .. 125 (a stare's
+    end takes 1 off; 125 = 25 s x 5 /s), awkwardness 0 .. 175 (-25 .. 175 when a
+    switch lowers it, the awkward goal)."""
+    inputs = ((np.arange(32)[:, None] >> np.arange(5)[None, :]) & 1).astype(float)
+    lag = (inputs[:, ROBOT_GAZE] == 0) & (inputs[:, 3] == 1)
+    gap = int(math.ceil(model.b_z / model.dt - 1e-9)) + 1
+    out = []
+    for row in (0, 1):
+        a = 1.0 + model.dt * model.A[row, row]
+        inc = model.dt * inputs @ model.B[row]
+        if steps is None:
+            reach, lags = 1.0 / (1.0 - a), 1.0 / (1.0 - a ** gap)
+        else:
+            reach = (1.0 - a ** steps) / (1.0 - a)
+            lags = (1.0 - a ** (gap * (steps // gap + 1))) / (1.0 - a ** gap)
+        low, high = float(inc[~lag].min()), float(inc[~lag].max())
+        low_total = low * reach + min(0.0, float(inc[lag].min()) - low) * lags
+        high_total = high * reach + max(0.0, float(inc[lag].max()) - high) * lags
+        out.append((min(0.0, low_total), max(0.0, high_total)))
+    return out[0], out[1]

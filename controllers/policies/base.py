@@ -31,12 +31,18 @@ class Belief:
     switched: int            # whether the robot switched its gaze in the last step
     robot_gaze: int          # the robot's own decision in the last step
     step: int                # the control step about to be decided (0 = the first)
+    # What the robot measures: the eye contact its body realised in the last step (the
+    # decision itself without a body; 0 before the first step).
+    eye_contact: float = 0.0
+    session_steps: int | None = None    # the session's length in control steps, if known
 
     @classmethod
-    def from_state(cls, state: InteractionState, step: int) -> "Belief":
+    def from_state(cls, state: InteractionState, step: int, eye_contact: float = 0.0,
+                   session_steps: int | None = None) -> "Belief":
         return cls(connection=state.x[0], awkwardness=state.x[1], duration=state.d,
                    threshold=state.z, human_gaze=state.u[1], switched=state.u[4],
-                   robot_gaze=state.u[0], step=step)
+                   robot_gaze=state.u[0], step=step, eye_contact=float(eye_contact),
+                   session_steps=session_steps)
 
 
 @runtime_checkable
@@ -64,6 +70,10 @@ class PolicyContext:
     backend: str = "exact"            # for the MPC policies
     solver: str | None = None
     deadline_s: float | None = None   # a solve later than this is replaced (default: dt; exact: none)
+    session_steps: int | None = None  # the session's length in control steps
+    # The person's gaze as a per-step chain (controllers.policies.optimal.PersonChain),
+    # for a policy that plans with the person's model; None where it is not known.
+    person: object | None = None
 
 
 class PolicyError(InvalidInput):

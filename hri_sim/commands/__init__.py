@@ -37,6 +37,8 @@ COMMANDS: dict[str, Command] = {c.name: c for c in (
             "hri_sim.commands.fit_participants"),
     Command("validate", "check simulated sessions against the original logs",
             "hri_sim.commands.validate"),
+    Command("train", "train a gaze policy (Stable-Baselines3) on the environment",
+            "hri_sim.commands.train"),
 )}
 
 

@@ -3,9 +3,14 @@
 One environment step is one control step (1/3 s). The action is the robot's gaze
 decision (0 look away, 1 look at the person), exactly what the MPC decides in a
 session; the same synthetic person, plant and body (physics, or kinematic) run
-behind it. Observations are the interaction state the MPC sees plus what the body
-measured; the reward is minus the goal's stage cost (x - y_ref)^T Q (x - y_ref), so
-a policy that maximises return pursues the same goal as the MPC.
+behind it. The observation is the task's one observation
+(controllers.policies.observation: the robot's belief, what its body measured, the
+time left; raw or normalised), the same vector the Gymnasium environment gives and
+a learned policy's ``decide()`` encodes; the reward is minus the goal's stage cost
+(x - y_ref)^T Q (x - y_ref), so a policy that maximises return pursues the same goal
+as the MPC. A session ends at its length, not in a terminal state, so its last step
+is a truncation (dm_env's convention: discount 1, the value beyond not zero); the
+step after it starts the next episode, as dm_env's environments do.
 
 ``run_policy(env, policy)`` drives an episode with any controllers.policies
 GazePolicy (the paper's MPC, a heuristic, a user's own), through the same
@@ -23,6 +28,7 @@ import numpy as np
 from dm_env import specs
 
 from controllers.policies import Belief, GazePolicy, checked_decisions, decision_steps
+from controllers.policies.observation import encode, observation_space
 from hri_sim.session.interaction import Interaction
 from hri_sim.infra.randomness import SESSION_STREAMS as STREAMS, independent_streams
 
@@ -30,10 +36,12 @@ from hri_sim.infra.randomness import SESSION_STREAMS as STREAMS, independent_str
 class EyeContactEnv(dm_env.Environment):
     """The session loop with the MPC replaced by whoever calls ``step``."""
 
-    def __init__(self, config, perceiver=None):
-        """config: a hri_sim.session.loop.SessionConfig (goal, seconds, seed, body, ...)."""
+    def __init__(self, config, perceiver=None, observation: str = "raw"):
+        """config: a hri_sim.session.loop.SessionConfig (goal, seconds, seed, body, ...);
+        observation: "raw" or "normalised" (controllers.policies.observation)."""
         self.config = config
         self.model = config.model()
+        self.space = observation_space(self.model, config.control_steps, observation)
         self.perceiver = perceiver          # None: the config's perception, per episode
         self._episode = 0
         self._reset_next = True
@@ -55,7 +63,8 @@ class EyeContactEnv(dm_env.Environment):
         parts = build_session(self.config, streams, perceiver=self.perceiver, with_policy=False)
         self.body = parts.body
         self._own_perceiver = parts.perceiver if parts.owns_perceiver else None
-        self._interaction = Interaction(self.model, parts.human, parts.perceiver, self.body)
+        self._interaction = Interaction(self.model, parts.human, parts.perceiver, self.body,
+                                        session_steps=self.config.control_steps)
         self._last = None
         self._reset_next = False
         return dm_env.restart(self._observation())
@@ -71,7 +80,7 @@ class EyeContactEnv(dm_env.Environment):
         reward = -float(err @ self.model.Q @ err)
         if self._interaction.k >= self.config.control_steps:
             self._reset_next = True
-            return dm_env.termination(reward, self._observation())
+            return dm_env.truncation(reward, self._observation())
         return dm_env.transition(reward, self._observation())
 
     def close(self) -> None:
@@ -84,26 +93,21 @@ class EyeContactEnv(dm_env.Environment):
             self._own_perceiver = None
 
     def belief(self) -> Belief:
-        """What a policy is given for the coming step: the robot's belief and the step."""
-        return Belief.from_state(self._interaction.belief, self._interaction.k)
+        """What a policy is given for the coming step: the robot's belief, what its body
+        measured, the step and the session's length (what the observation encodes)."""
+        return self._interaction.policy_belief()
 
     def action_spec(self):
         return specs.DiscreteArray(num_values=2, name="look_at_person")
 
     def observation_spec(self):
-        return {
-            "interaction": specs.Array((4,), np.float64, name="connection_awkwardness_d_z"),
-            "human_gaze": specs.BoundedArray((), np.int64, 0, 1, name="perceived_human_gaze"),
-            "eye_contact": specs.BoundedArray((), np.float64, 0.0, 1.0, name="eye_contact"),
-        }
+        low, high = self.space.bounds()
+        return specs.BoundedArray(low.shape, np.float32, low.astype(np.float32),
+                                  high.astype(np.float32), name="observation")
 
-    def _observation(self) -> dict:
-        """What the robot knows: its belief of the interaction, what it perceived."""
-        s = self._interaction.belief
-        last = self._last
-        return {"interaction": np.array([s.x[0], s.x[1], s.d, s.z]),
-                "human_gaze": np.int64(last.perceived_gaze if last else 0),
-                "eye_contact": np.float64(last.outcome.eye_contact if last else 0.0)}
+    def _observation(self) -> np.ndarray:
+        """The one observation (controllers.policies.observation) of the coming step."""
+        return encode(self.belief(), self.space, self.model)
 
 
 def named_physics(world):

@@ -54,6 +54,8 @@ OUTPUTS = {
     "study": frozenset({"participants", "participants.csv", "summary.json", "gaze.png",
                         "gaze.svg", "policies.png", "policies.svg", "report.md",
                         "recordings", "study.json"}),
+    "train": frozenset({"model.zip", "policy.json", "curve.csv", "learning_curve.png",
+                        "learning_curve.svg", "checkpoints"}),
 }
 _RENAME_EXCHANGE = 2          # linux/fs.h
 _AT_FDCWD = -100

@@ -17,6 +17,12 @@ from hri_sim.infra.errors import SetupError
 PLATFORMS = {"egl": "EGL", "osmesa": "OSMesa", "glfw": "glfw"}
 
 _problem: str | None = None
+#: The process that created a GL context (inherited by a forked child, which then
+#: knows that its parent rendered).
+_context_pid: int | None = None
+#: The platforms whose context a forked child cannot make: EGL (Mesa's) blocks in the
+#: child for ever once its parent has rendered (measured; tests/test_gym_env.py).
+FORK_UNSAFE = ("egl",)
 
 
 def available() -> list[str]:
@@ -49,3 +55,23 @@ def check_rendering() -> None:
         works = ", ".join(available()) or "none found (install Mesa's libEGL)"
         raise SetupError(f"offscreen rendering: {_problem}; values that work here: {works} "
                         f"(or run without rendering: --no-render, --kinematic)")
+
+
+def note_context() -> None:
+    """A GL context now exists in this process."""
+    global _context_pid
+    if _context_pid is None:
+        _context_pid = os.getpid()
+
+
+def check_not_forked() -> None:
+    """Before a GL context is made: a SetupError, instead of a hang, in a process forked
+    from one that had rendered with EGL (Gymnasium's AsyncVectorEnv and
+    multiprocessing fork on Linux by default)."""
+    platform = os.environ.get("MUJOCO_GL", "egl").strip().lower()
+    if _context_pid is not None and _context_pid != os.getpid() and platform in FORK_UNSAFE:
+        raise SetupError(f"offscreen rendering: this process was forked from one that had "
+                         f"rendered (pid {_context_pid}), and MUJOCO_GL={platform} cannot render "
+                         f"after fork: start the workers with the 'spawn' start method "
+                         f"(gymnasium.vector.AsyncVectorEnv(..., context=\"spawn\"), "
+                         f"multiprocessing.get_context(\"spawn\"))")

@@ -14,6 +14,7 @@ import numpy as np
 
 from controllers.errors import InvalidInput
 from hri_sim.infra.errors import SetupError
+from hri_sim.physics import gl
 
 #: What a session records: what the robot sees, what the participant sees, and both.
 CAMERAS = ("left_eye", "human_view", "scene")
@@ -36,8 +37,10 @@ class CameraRenderer:
         for name in cameras:
             if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, name) < 0:
                 raise InvalidInput(f"camera {name!r}: not in the scene")
+        gl.check_not_forked()
         try:
             self._renderer = mujoco.Renderer(model, height=height, width=width)
+            gl.note_context()
         except Exception as exc:  # noqa: BLE001 - GL errors come in many types
             backend = os.environ.get("MUJOCO_GL", "(unset)")
             raise SetupError(f"offscreen rendering: cannot create a GL context with "

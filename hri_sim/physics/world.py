@@ -113,6 +113,12 @@ def load_model(path: Path | str | None = None) -> mujoco.MjModel:
         raise InputFileError(f"MJCF scene {path}: cannot be loaded: {first}") from exc
 
 
+def scene_cameras(path: Path | str | None = None) -> tuple[str, ...]:
+    """The names of a scene's cameras (the scene compiled once to read them)."""
+    model = load_model(path)
+    return tuple(mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_CAMERA, i) for i in range(model.ncam))
+
+
 PD_CHOICES = ("compiled", "python")
 
 

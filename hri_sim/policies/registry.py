@@ -1,4 +1,5 @@
-"""Gaze policies by name: the built-ins, and a user's own ``package.module:factory``.
+"""Gaze policies by name: the built-ins, a trained one (``learned:DIR``), and a user's own
+``package.module:factory``.
 
 A factory is a callable taking a controllers.policies.PolicyContext and returning
 a GazePolicy (an object with ``name`` and ``decide(belief, steps)``).
@@ -7,12 +8,14 @@ a GazePolicy (an object with ``name`` and ``decide(belief, steps)``).
 from __future__ import annotations
 
 import importlib
+from functools import lru_cache
 from typing import Callable
 
 from controllers.eye_contact import make_mpc
 from controllers.policies import (Always, Aversion, AwareMPC, GazePolicy, Never, PolicyContext,
                                   PolicyError, RandomGaze, Reciprocate)
 from controllers.policies.base import POLICY_FAILURES, ended_the_run
+from hri_sim.policies.learned import is_learned, make_learned, read_description
 from hri_sim.policies.planning import Planner
 from hri_sim.infra.errors import first_line
 
@@ -45,7 +48,14 @@ BUILTINS: dict[str, Callable[[PolicyContext], GazePolicy]] = {
     "random": lambda c: RandomGaze(c.model.dt, c.rng),
     "always": lambda c: Always(),
     "never": lambda c: Never(),
+    "optimal": lambda c: _optimal(c),
 }
+
+
+def _optimal(context: PolicyContext) -> GazePolicy:
+    """The best achievable policy for the session's person and goal (dynamic programming)."""
+    from hri_sim.policies.optimum import make_optimal
+    return make_optimal(context)
 
 
 #: The built-ins that take the MPC backend and solver (PolicyContext.backend, .solver,
@@ -53,13 +63,13 @@ BUILTINS: dict[str, Callable[[PolicyContext], GazePolicy]] = {
 TAKES_BACKEND = frozenset({"mpc"})
 #: The built-ins whose decisions are plans, so that their solve times, solver failures
 #: and deadline misses are reported; the heuristics plan nothing.
-PLANNERS = frozenset({"mpc", "mpc-aware"})
+PLANNERS = frozenset({"mpc", "mpc-aware", "optimal"})
 
 
 def takes_backend(spec: str) -> bool:
     """Whether a policy is one the MPC backend acts on: the paper's MPC, or a user's own
-    (its factory is given the backend and solver, and may use them)."""
-    return spec in TAKES_BACKEND or spec not in BUILTINS
+    (its factory is given the backend and solver, and may use them); not a learned one."""
+    return spec in TAKES_BACKEND or (spec not in BUILTINS and not is_learned(spec))
 
 
 def plans(spec: str) -> bool:
@@ -74,9 +84,12 @@ def resolve_factory(spec: str) -> Callable[[PolicyContext], GazePolicy]:
         raise PolicyError("policy: expected a name, got an empty one")
     if spec in BUILTINS:
         return BUILTINS[spec]
+    if is_learned(spec):
+        read_description(spec)              # a missing or wrong folder fails here, in one line
+        return lambda context: make_learned(spec, context)
     if ":" not in spec:
         raise PolicyError(f"policy: unknown policy {spec!r} (built-ins: {', '.join(BUILTINS)}; "
-                          f"or package.module:factory)")
+                          f"or learned:DIR, or package.module:factory)")
     module_name, _, attr = spec.partition(":")
     if not module_name or not attr:
         raise PolicyError(f"policy {spec}: expected package.module:factory")
@@ -133,3 +146,36 @@ def check_buildable(spec: str, model) -> None:
     import numpy as np
     make_policy(spec, PolicyContext(model=model, rng=np.random.default_rng(0),
                                     human_switch_rate=0.2))
+
+
+def policy_label(spec: str) -> str:
+    """What reports and file names call a policy: a built-in by its name, a learned one
+    by the name in its policy.json, a user's own by its ``name`` (built once to read
+    it; its spec where it has none)."""
+    if spec in BUILTINS:
+        return spec
+    if is_learned(spec):
+        return read_description(spec)["name"]
+    return _user_label(spec)
+
+
+@lru_cache(maxsize=64)
+def _user_label(spec: str) -> str:
+    import numpy as np
+    from controllers.eye_contact import EyeContactModel
+    policy = make_policy(spec, PolicyContext(model=EyeContactModel(), rng=np.random.default_rng(0),
+                                             human_switch_rate=0.2))
+    name = getattr(policy, "name", None)
+    return name if isinstance(name, str) and name.strip() else spec
+
+
+def policy_labels(specs) -> dict[str, str]:
+    """Each spec's label; a PolicyError if two policies would be called the same."""
+    labels = {spec: policy_label(spec) for spec in specs}
+    seen: dict[str, str] = {}
+    for spec, label in labels.items():
+        if label in seen:
+            raise PolicyError(f"policies: {seen[label]} and {spec} are both named {label!r} "
+                              f"(a learned policy's name: hri-sim train --name)")
+        seen[label] = spec
+    return labels

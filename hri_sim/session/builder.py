@@ -15,7 +15,9 @@ import numpy as np
 
 from controllers.eye_contact import EyeContactModel
 from controllers.policies import GazePolicy, PolicyContext
+from controllers.policies.optimal import PersonChain
 from hri_sim.participants.base import DEFAULT_PARTICIPANT, Participant, make_participant
+from hri_sim.participants.markov import HumanTraits
 from hri_sim.perception.base import GazePerceiver, perception
 from hri_sim.physics.embodiment import Embodiment, KinematicBody
 from hri_sim.policies.registry import make_policy
@@ -49,9 +51,7 @@ def build_session(config: SessionConfig, streams: dict[str, np.random.Generator]
     human = make_participant(DEFAULT_PARTICIPANT, config.human, model.dt, streams["human"])
     policy = None
     if with_policy:
-        policy = make_policy(config.policy, PolicyContext(
-            model=model, rng=streams["policy"], human_switch_rate=config.human.gaze_switch_rate,
-            backend=config.backend, solver=config.solver, deadline_s=config.deadline_s))
+        policy = make_policy(config.policy, policy_context(config, model, streams["policy"]))
     body = body if body is not None else make_body(config, streams["body"])
     world = getattr(body, "world", None)
     if config.appearance != "default" and world is not None:
@@ -62,6 +62,24 @@ def build_session(config: SessionConfig, streams: dict[str, np.random.Generator]
         perceiver = make_configured_perceiver(config, streams["perception"], world, keep_frames)
     return SessionParts(model=model, human=human, body=body, perceiver=perceiver,
                         policy=policy, owns_perceiver=owns_perceiver)
+
+
+def policy_context(config: SessionConfig, model: EyeContactModel,
+                   rng: np.random.Generator) -> PolicyContext:
+    """What the session's policy factory is given: the model, its stream, the person's
+    switch rate and per-step chain, the MPC backend, the session's length."""
+    return PolicyContext(model=model, rng=rng, human_switch_rate=config.human.gaze_switch_rate,
+                         backend=config.backend, solver=config.solver,
+                         deadline_s=config.deadline_s, session_steps=config.control_steps,
+                         person=person_chain(config.human, model.dt))
+
+
+def person_chain(traits: HumanTraits, dt: float) -> PersonChain:
+    """The participant's gaze as the per-step chain a planning policy sees: the Markov
+    person looks away with look_away_rate x dt a step and back with look_back_rate x dt,
+    whatever the robot does (a person who responds to the robot has a pair for each)."""
+    return PersonChain.ignoring_robot(traits.look_away_rate * dt, traits.look_back_rate * dt,
+                                      traits.p_initially_looking)
 
 
 def make_body(config: SessionConfig, rng: np.random.Generator) -> Embodiment:

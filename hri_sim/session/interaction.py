@@ -13,6 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from controllers.eye_contact import EyeContactModel, InteractionState, initial_state, plant_step
+from controllers.policies import Belief
 from hri_sim.physics.embodiment import Embodiment, StepOutcome
 from hri_sim.participants.base import Participant
 from hri_sim.perception.base import GazePerceiver
@@ -31,12 +32,21 @@ class Interaction:
     """The person, what the robot perceives of them, the interaction state, the body."""
 
     def __init__(self, model: EyeContactModel, human: Participant, perceiver: GazePerceiver,
-                 body: Embodiment):
+                 body: Embodiment, session_steps: int | None = None):
         self.model, self.human, self.perceiver, self.body = model, human, perceiver, body
+        self.session_steps = session_steps
         self.truth = initial_state(model)
         self.belief = initial_state(model)
         self.k = 0
         self._robot_seen = 0        # what the person saw of the robot in the step before
+        self._eye_contact = 0.0     # what the body measured in the step before
+
+    def policy_belief(self) -> Belief:
+        """What a policy is given for the coming step (and what the environments
+        observe): the robot's belief, the eye contact its body measured in the last
+        step, the step and the session's length."""
+        return Belief.from_state(self.belief, self.k, eye_contact=self._eye_contact,
+                                 session_steps=self.session_steps)
 
     def step(self, robot_gaze: int) -> StepRecord:
         h = self.human.step(self._robot_seen)
@@ -46,4 +56,5 @@ class Interaction:
         outcome = self.body.advance(robot_looks=robot_gaze, human_looks=h)
         self.k += 1
         self._robot_seen = robot_gaze   # the commanded gaze
+        self._eye_contact = float(outcome.eye_contact)
         return StepRecord(robot_gaze, h, perceived, self.truth, outcome)

@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from controllers.eye_contact.mpc import Plan
-from controllers.policies import Belief, GazePolicy, checked_decisions, decision_steps, policy_name
+from controllers.policies import GazePolicy, checked_decisions, decision_steps, policy_name
 from hri_sim.infra.randomness import SESSION_STREAMS, independent_streams
 from hri_sim.perception.base import GazePerceiver
 from hri_sim.physics.embodiment import Embodiment
@@ -97,7 +97,8 @@ def run_session(config: SessionConfig, body: Embodiment | None = None,
         if recorder is not None:
             parts.body.attach_recorder(recorder, config.physics_hz)
             recorder.watch_perceiver(parts.perceiver)   # its frames streamed as they are made
-        interaction = Interaction(parts.model, parts.human, parts.perceiver, parts.body)
+        interaction = Interaction(parts.model, parts.human, parts.perceiver, parts.body,
+                                  session_steps=config.control_steps)
         result = _loop(config, interaction, parts.policy, progress, pacer,
                        on_step=recorder.on_step if recorder is not None else None)
         world = parts.body.world
@@ -140,7 +141,7 @@ def _loop(config: SessionConfig, interaction: Interaction, policy: GazePolicy,
     for k in range(K):
         if k % n == 0:
             t0 = time.perf_counter()
-            decisions = checked_decisions(policy, Belief.from_state(interaction.belief, k), n)
+            decisions = checked_decisions(policy, interaction.policy_belief(), n)
             if planner is None:     # the MPC keeps its own records, fallbacks included
                 ms = (time.perf_counter() - t0) * 1e3
                 records.append(SolveRecord(step=k, source="policy", mpc_ms=ms, plan=Plan(
