@@ -117,6 +117,7 @@ class StudyDesign:
                                f"got {','.join(self.perceptions)!r}")
         from hri_sim.policies.registry import check_policy_list
         check_policy_list(",".join(self.policies))
+        self.policy_names()                 # two policies of one name: refused
         from hri_sim.session.config import refuse_idle_settings
         # An option set for the study that acts on none of its sessions is refused (a
         # --backend with heuristics alone, wizard settings without the wizard, ...).
@@ -125,6 +126,12 @@ class StudyDesign:
                               for policy, perception in self.arms()])
         for policy, perception in self.arms():      # validates the session options
             self.arm_config(policy, perception)
+
+    def policy_names(self) -> dict[str, str]:
+        """What reports and file names call each policy (hri_sim.policies.registry
+        .policy_label: a learned policy by its own name), by its spec; distinct."""
+        from hri_sim.policies.registry import policy_labels
+        return policy_labels(self.policies)
 
     def arm_config(self, policy: str, perception: str):
         """The SessionConfig of a session in this arm, in the first condition and of the

@@ -34,7 +34,13 @@ def write_outputs(design: StudyDesign, rows: list[dict], out: Path) -> dict:
     without it, the first policy listed); the per-condition statistics and gaze.png
     are of both references."""
     several = len(design.policies) > 1
-    main = REFERENCE_POLICY if REFERENCE_POLICY in design.policies else design.policies[0]
+    # Reports name each policy as it names itself (a learned one by its policy.json's
+    # name); participants.csv keeps the spec beside it.
+    names = design.policy_names()
+    rows = [{**r, "policy": names[r["policy"]], "policy_spec": r["policy"]}
+            if names.get(r.get("policy"), r.get("policy")) != r.get("policy") else r for r in rows]
+    policies = tuple(names[p] for p in design.policies)
+    main = REFERENCE_POLICY if REFERENCE_POLICY in policies else policies[0]
     seen = design.perceptions[0]
     under_seen = [r for r in rows if r["perception"] == seen]
     main_rows = [r for r in under_seen if r.get("policy", main) == main]
@@ -42,13 +48,14 @@ def write_outputs(design: StudyDesign, rows: list[dict], out: Path) -> dict:
                           "conditions": list(design.conditions),
                           "seconds": list(design.seconds), "seed": design.seed,
                           "kinematic": design.kinematic, **design.recorded_options(),
-                          **({"policies": list(design.policies)} if several else {}),
+                          **({"policies": list(policies),
+                              "policy_specs": list(design.policies)} if several else {}),
                           "perceptions": list(design.perceptions),
                           "population": design.population.name},
                **analyse(main_rows, design.conditions)}
     if several:
         summary["conditions_policy"] = main
-        summary.update(analyse_policies(under_seen, design.conditions, design.policies))
+        summary.update(analyse_policies(under_seen, design.conditions, policies))
     if len(design.perceptions) > 1:
         summary["perception"] = analyse_perceptions(
             [r for r in rows if r.get("policy", main) == main], design.perceptions)
@@ -64,7 +71,7 @@ def write_outputs(design: StudyDesign, rows: list[dict], out: Path) -> dict:
     files = {}
     if several:
         files["policies"] = policies_figure(under_seen, summary, design, title)
-        report += "\n" + policies_report(design, summary)
+        report += "\n" + policies_report(design, summary, policies)
     write_text(out / "participants.csv", table)
     write_text(out / "summary.json", summary_text)
     write_figure(out, "gaze", figure)

@@ -17,7 +17,8 @@ PANELS = (("realised_cost", "realised cost Σ (x − y_ref)ᵀ Q (x − y_ref)",
 def policies_figure(rows: list[dict], summary: dict, design, title: str) -> dict[str, bytes]:
     """The figure as {"png": bytes, "svg": bytes} (written by the caller, with the other outputs)."""
     plt = pyplot()
-    conditions, policies = design.conditions, design.policies
+    conditions = design.conditions
+    policies = tuple(summary["design"].get("policies", design.policies))    # by their names
     fig, axes = plt.subplots(len(conditions), len(PANELS), squeeze=False,
                              figsize=(TEXT_WIDTH_IN, 2.9 * len(conditions) + 0.8))
     x = np.arange(len(policies))

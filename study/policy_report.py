@@ -16,8 +16,9 @@ def _num(x: float | None, digits: int = 2) -> str:
     return "n/a" if x is None else f"{x:.{digits}f}"
 
 
-def policies_report(design, summary: dict) -> str:
-    policies = design.policies
+def policies_report(design, summary: dict, policies: tuple[str, ...] | None = None) -> str:
+    """The section; policies: their names (default: the design's specs)."""
+    policies = design.policies if policies is None else policies
     lines = ["## Gaze policies on the same participants", "",
              f"Every participant met every policy ({', '.join(policies)}) with the same traits, "
              "session length and the same person's gaze sequence. Each condition's goal is "

@@ -193,7 +193,7 @@ def run_name(p: Participant, arm: Arm, design: StudyDesign) -> str:
     policy, perception = arm
     parts = [p.id]
     if design.policies != ("mpc",):
-        parts.append(policy)
+        parts.append(design.policy_names()[policy])
     if len(design.perceptions) > 1:
         parts.append(perception)
     return "-".join(re.sub(r"[^A-Za-z0-9_.-]+", "_", part) for part in parts)

@@ -115,7 +115,7 @@ def test_the_installed_wheel_makes_the_gymnasium_env_from_its_entry_point(instal
     bin_dir, site, run = installed
     code = ("from importlib.metadata import entry_points; import gymnasium; "
             "ep, = entry_points(group='gymnasium.envs', name='hri_sim'); ep.load()(); "
-            "env = gymnasium.make('hri_sim/EyeContact-v0', seconds=2, render_mode='rgb_array'); "
+            "env = gymnasium.make('hri_sim/EyeContact-v1', seconds=2, render_mode='rgb_array'); "
             "env.reset(seed=0); env.step(1); import hri_sim; "
             "print(env.render().shape, hri_sim.__file__)")
     out = subprocess.run([str(bin_dir / "python"), "-c", code], cwd=run, capture_output=True,

@@ -219,7 +219,7 @@ def test_a_policy_driving_the_dm_env_earns_minus_its_realised_cost():
     assert len(steps) == 61 and steps[-1].last()
     assert [r.step for r in policy.records] == list(range(0, 60, 3))     # every M = 3 steps
     # With ground-truth perception the observed belief is the true state.
-    x = np.array([ts.observation["interaction"][:2] for ts in steps[1:]])
+    x = np.array([ts.observation[:2] for ts in steps[1:]])
     total = sum(ts.reward for ts in steps[1:])
     assert total < 0
     assert total == pytest.approx(-realised_cost(x, model.y_ref, model.goal.q), rel=1e-12)

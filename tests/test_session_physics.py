@@ -71,7 +71,7 @@ def test_env_reward_is_minus_the_goal_stage_cost_and_episodes_end():
     while not ts.last():
         ts = env.step(1)
         rewards.append(ts.reward)
-        x = ts.observation["interaction"][:2]
+        x = ts.observation[:2]
         assert ts.reward == pytest.approx(-((x[0] - 80) ** 2 + x[1] ** 2))
     assert len(rewards) == 9
 

@@ -101,8 +101,8 @@ def values(belief: Belief, model: EyeContactModel) -> np.ndarray:
 
 def encode(belief: Belief, space: ObservationSpace, model: EyeContactModel) -> np.ndarray:
     """The observation of a belief: raw, or normalised by the space's offsets and
-    scales; float32 (what the environments give and learned policies take)."""
+    scales; float64, so that the raw observation is the belief exactly."""
     v = values(belief, model)
     if space.kind == "normalised":
         v = (v - space.offset) / space.scale
-    return v.astype(np.float32)
+    return v

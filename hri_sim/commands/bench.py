@@ -54,6 +54,18 @@ def _bench_validate(args) -> int:
     return 0
 
 
+def _bench_train(args) -> int:
+    from hri_sim.bench import train
+    train.run(steps=args.steps, seed=args.seed, goal=args.goal)
+    return 0
+
+
+def _bench_optimal(args) -> int:
+    from hri_sim.bench import optimal
+    optimal.run(runs=args.runs, participants=args.participants)
+    return 0
+
+
 def add_parser(sub) -> None:
     p = command_parser(sub, "bench", __doc__)
     targets = p.add_subparsers(dest="target", metavar="TARGET")
@@ -117,3 +129,17 @@ def add_parser(sub) -> None:
     v.add_argument("--runs", type=flags.int_in(1, 100), default=3, help="default: %(default)s")
     flags.add(v, "workers")
     v.set_defaults(run=_bench_validate)
+
+    t = targets.add_parser("train", help="a PPO run on the kinematic environment, and the "
+                                         "environment's steps per second")
+    t.add_argument("--steps", type=flags.int_in(1000, 10**8), default=300_000,
+                   help="PPO steps (default: %(default)s)")
+    flags.add(t, "seed", "goal")
+    t.set_defaults(run=_bench_train)
+
+    o = targets.add_parser("optimal", help="the optimum's computation, per session and "
+                                           "population")
+    o.add_argument("--runs", type=flags.int_in(1, 100), default=3, help="default: %(default)s")
+    o.add_argument("--participants", type=flags.int_in(1, 10_000), default=24,
+                   help="the population's participants per goal (default: %(default)s)")
+    o.set_defaults(run=_bench_optimal)

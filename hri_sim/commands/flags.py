@@ -102,9 +102,10 @@ def _flags() -> dict[str, tuple[tuple[str, ...], dict]]:
         "policy": (("--policy",), dict(default="mpc", metavar="NAME",
                                        help="who decides the robot's gaze: mpc (the paper's), "
                                             "mpc-aware, reciprocate, aversion, random, always, "
-                                            "never, or package.module:factory (default: "
-                                            "%(default)s); --goal still names the cost it is "
-                                            "scored on")),
+                                            "never, optimal (the best achievable for the "
+                                            "person), learned:DIR (hri-sim train), or "
+                                            "package.module:factory (default: %(default)s); "
+                                            "--goal still names the cost it is scored on")),
         # the body
         "kinematic": (("--kinematic",), dict(action="store_true",
                                              help="no physics: the decision is the gaze")),

@@ -65,8 +65,8 @@ def add_parser(sub) -> None:
     # Paired dimensions: every participant meets every listed level.
     p.add_argument("--policies", default=None, metavar="P1,P2,...",
                    help=f"gaze policies, paired within every participant: built-ins "
-                        f"{', '.join(BUILTINS)}, or package.module:factory (default: mpc "
-                        f"alone)")
+                        f"{', '.join(BUILTINS)}, learned:DIR (hri-sim train), or "
+                        f"package.module:factory (default: mpc alone)")
     p.add_argument("--perceptions", default=None, metavar="Q1,Q2,...",
                    help=f"perceptions, paired within every participant: "
                         f"{', '.join(flags.PERCEPTION_NAMES)}; the first is the reference "
@@ -196,7 +196,8 @@ def _write_study(args, design, request, out: Path, gathered: Path | None, condit
         paths = [Path(p) for p in recording_paths(participants(design), out, args.record,
                                                   design).values()]
         gather_recordings(paths, gathered)
-    _print_result(summary, conditions, policies, args.json, print_result)
+    _print_result(summary, conditions, tuple(summary["design"].get("policies", policies)),
+                  args.json, print_result)
     tell("study", f"wrote {out}/participants.csv, summary.json, gaze.png, gaze.svg, "
                   f"{'policies.png, policies.svg, ' if len(policies) > 1 else ''}report.md"
                   + (f" (recordings in {out / 'recordings'})" if args.record != "none" else ""))

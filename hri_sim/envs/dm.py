@@ -102,8 +102,7 @@ class EyeContactEnv(dm_env.Environment):
 
     def observation_spec(self):
         low, high = self.space.bounds()
-        return specs.BoundedArray(low.shape, np.float32, low.astype(np.float32),
-                                  high.astype(np.float32), name="observation")
+        return specs.BoundedArray(low.shape, np.float64, low, high, name="observation")
 
     def _observation(self) -> np.ndarray:
         """The one observation (controllers.policies.observation) of the coming step."""

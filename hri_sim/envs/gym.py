@@ -11,7 +11,7 @@ so the same seed and the same decisions give the same session.
 
 ## Observation
 
-A ``Box`` of nine float32 entries, the task's one observation
+A ``Box`` of nine float64 entries, the task's one observation
 (controllers.policies.observation, ``OBSERVATION_VERSION``): the robot's belief, what
 its body measured, and the time left, the same vector a learned policy's ``decide()``
 encodes from its belief. ``observation="normalised"`` divides each entry by a fixed
@@ -120,8 +120,7 @@ class EyeContactGymEnv(gymnasium.Env):
         self.reward_scale = float(err @ model.Q @ err) or 1.0
         self.action_space = spaces.Discrete(2)
         low, high = self._env.space.bounds()
-        self.observation_space = spaces.Box(low.astype(np.float32), high.astype(np.float32),
-                                            dtype=np.float32)
+        self.observation_space = spaces.Box(low, high, dtype=np.float64)
         self._spec = None
 
     # Gymnasium's make() sets ``spec`` once the environment is built; the episode's length

@@ -19,15 +19,15 @@ def running_mean(values: np.ndarray, window: int = WINDOW) -> np.ndarray:
     return (c[end] - c[start]) / (end - start)
 
 
-def learning_curve_figure(curve: list[tuple[int, float]], title: str,
+def learning_curve_figure(curve: list[tuple], title: str,
                           references: dict[str, float] | None = None) -> dict[str, bytes]:
     """The figure's PNG and SVG bytes; references: other policies' mean realised cost
     (drawn as horizontal lines), by name."""
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(COLUMN_WIDTH_IN * 1.4, 2.6))
     if curve:
-        steps = np.array([s for s, _ in curve])
-        cost = np.array([c for _, c in curve])
+        steps = np.array([row[0] for row in curve])
+        cost = np.array([row[1] for row in curve])
         ax.plot(steps, cost, ".", ms=1.5, color="0.7", label="one session")
         ax.plot(steps, running_mean(cost), color="C0", lw=1.2,
                 label=f"running mean ({WINDOW} sessions)")

@@ -153,15 +153,18 @@ def train(plan: TrainingPlan, folder: Path, draw_person: Callable | None = None,
         options["n_steps"] = int(min(PPO_ROLLOUT, 64 * math.ceil(plan.steps / plan.envs / 64)))
     cls = getattr(stable_baselines3, ALGORITHMS[plan.algorithm])
     model = cls("MlpPolicy", venv, seed=plan.seed, device="cpu", verbose=0, **options)
-    curve: list[tuple[int, float]] = []
+    curve: list[tuple[int, float, float, float]] = []
+    t0, w0 = time.process_time(), time.perf_counter()
 
     class Curve(BaseCallback):
-        """Each finished episode's realised cost, at the step count it ended."""
+        """Each finished episode's realised cost, at the step count it ended, with the
+        CPU and wall time trained so far (for bench train; never read by a test)."""
 
         def _on_step(self) -> bool:
             for info in self.locals.get("infos", ()):
                 if "episode" in info:
-                    curve.append((self.num_timesteps, -float(info["episode"]["r"]) * reward_scale))
+                    curve.append((self.num_timesteps, -float(info["episode"]["r"]) * reward_scale,
+                                  time.process_time() - t0, time.perf_counter() - w0))
             if on_progress is not None:
                 on_progress(min(self.num_timesteps, plan.steps), plan.steps)
             return True
@@ -169,7 +172,6 @@ def train(plan: TrainingPlan, folder: Path, draw_person: Callable | None = None,
     every = max(1, plan.steps // max(1, plan.checkpoints) // plan.envs)
     checkpoints = CheckpointCallback(save_freq=every, save_path=str(folder / "checkpoints"),
                                      name_prefix="model")
-    t0 = time.process_time()
     model.learn(total_timesteps=plan.steps, callback=CallbackList([Curve(), checkpoints]))
     cpu_s = time.process_time() - t0
     model.save(str(folder / MODEL_FILE))
@@ -188,22 +190,26 @@ def train(plan: TrainingPlan, folder: Path, draw_person: Callable | None = None,
             "versions": versions()}
 
 
-def final_cost(curve: list[tuple[int, float]], share: float = 0.1) -> float | None:
+def final_cost(curve: list[tuple], share: float = 0.1) -> float | None:
     """The mean realised cost of the last ``share`` of the episodes (None: none ended)."""
     if not curve:
         return None
-    costs = np.array([c for _, c in curve])
+    costs = np.array([row[1] for row in curve])
     return float(costs[-max(1, int(len(costs) * share)):].mean())
 
 
-def write_curve(path: Path, curve: list[tuple[int, float]]) -> None:
+def write_curve(path: Path, curve: list[tuple]) -> None:
+    """curve.csv: per finished session the steps trained, its realised cost, and the CPU
+    and wall seconds of training so far."""
     from hri_sim.infra.atomic import write_text
-    write_text(path, "steps,realised_cost\n" + "".join(f"{s},{c:.6g}\n" for s, c in curve))
+    write_text(path, "steps,realised_cost,cpu_s,wall_s\n" + "".join(
+        f"{s},{c:.6g},{cpu:.3f},{wall:.3f}\n" for s, c, cpu, wall in curve))
 
 
-def read_curve(path: Path) -> list[tuple[int, float]]:
+def read_curve(path: Path) -> list[tuple[int, float, float, float]]:
     lines = Path(path).read_text(encoding="utf-8").splitlines()[1:]
-    return [(int(a), float(b)) for a, b in (line.split(",") for line in lines if line)]
+    return [(int(a), float(b), float(c), float(d))
+            for a, b, c, d in (line.split(",") for line in lines if line)]
 
 
 __all__ = ["TrainingPlan", "final_cost", "make_env", "read_curve", "require_learning", "train",
