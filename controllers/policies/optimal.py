@@ -27,8 +27,8 @@ quadratic part is the same for every policy and is carried exactly; only the
 remainder R_T, whose dependence on x is linear wherever the policy does not change,
 is tabulated on a grid of x (``Grid``: spacing in connection and awkwardness units)
 and interpolated bilinearly. m and h are exact (m is capped where staring is certain
-for every x_c of the grid). The grid covers every state a session of K steps can
-reach from the start. The policy itself is evaluated at the exact state each step
+for every x_c of the grid). The grid covers every state the model can reach
+(controllers.eye_contact.plant.reachable_range), so the tables hold from any belief. The policy itself is evaluated at the exact state each step
 (one step of look-ahead through the tabulated R). Its error comes from the
 interpolation alone and shrinks with the spacing; docs/policies.md reports the
 convergence and the realised costs.
@@ -188,7 +188,7 @@ def solve(model: EyeContactModel, person: PersonChain, steps: int, grid: Grid = 
         raise InvalidInput(f"steps: expected a whole number 1..{MAX_STEPS}, got {steps!r}")
     t0 = time.process_time()
     steps = int(steps)
-    (c_lo, c_hi), (a_lo, a_hi) = reachable_range(model, steps)
+    (c_lo, c_hi), (a_lo, a_hi) = reachable_range(model)
     xc_axis = _axis(c_lo, c_hi, grid.connection)
     xa_axis = _axis(a_lo, a_hi, grid.awkwardness)
     nc, na = len(xc_axis), len(xa_axis)
