@@ -24,7 +24,7 @@ from hri_sim.infra.randomness import SESSION_STREAMS, independent_streams
 from hri_sim.perception.base import GazePerceiver
 from hri_sim.physics.embodiment import Embodiment
 from hri_sim.policies.planning import Planner, SolveRecord
-from hri_sim.policies.registry import plans
+from hri_sim.policies.registry import BUILTINS, plans
 from hri_sim.session.builder import build_session
 from hri_sim.session.config import SessionConfig
 from hri_sim.session.interaction import Interaction, StepRecord
@@ -51,6 +51,9 @@ class SessionResult:
     perceiver_stats: dict = field(default_factory=dict)
     perception_frames: list = field(default_factory=list)
     perception_series: dict = field(default_factory=dict)      # per-step signals, perception/...
+    # What the policy calls itself (a learned one: the name in its policy.json); the
+    # summary's ``policy`` stays the spec that rebuilds it (learned:DIR, module:factory).
+    policy_name: str | None = None
     # The per-step arrays above by one set of names, and dt (_StepLog.values: the same
     # arrays, not copies), as the recorder logs them.
     step_arrays: dict = field(default_factory=dict, repr=False)
@@ -70,7 +73,8 @@ class SessionResult:
         stats = summarize(self.signals)
         simulated = len(self.signals.robot_gaze) * self.signals.dt
         pd = {"pd": self.pd, **({"pd_fallback": self.pd_fallback} if self.pd_fallback else {})}
-        return {**session_fields(c.describe()), **pd, **stats,
+        return {**session_fields(c.describe()), "policy_name": self.policy_name or c.policy,
+                **pd, **stats,
                 **perception_accuracy(self.signals.human_gaze, self.perceived_gaze),
                 **self.perceiver_stats, "wall_s": self.wall_s,
                 "realtime_factor": simulated / self.wall_s if self.wall_s > 0 else float("inf")}
@@ -163,7 +167,8 @@ def _loop(config: SessionConfig, interaction: Interaction, policy: GazePolicy,
         deadline_misses=planner.deadline_misses if planner else 0,
         y_ref=tuple(model.goal.y_ref), q=tuple(model.goal.q), plans=plans(config.policy))
     return SessionResult(config=config, signals=signals, solves=records, d=log.d, z=log.z,
-                         perceived_gaze=log.perceived, wall_s=0.0, step_arrays=steps)
+                         perceived_gaze=log.perceived, wall_s=0.0, step_arrays=steps,
+                         policy_name=config.policy if config.policy in BUILTINS else policy_name(policy))
 
 
 class _StepLog:
