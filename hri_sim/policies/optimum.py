@@ -4,7 +4,8 @@ in a process (controllers.policies.optimal: the dynamic programme).
 A study's worker runs many sessions; one of the same participant, goal and length
 again (the same study with physics, an environment's next episode, a resumed run)
 reuses the tables instead of computing them again. Only the last few are kept: at
-the default grid a 90 s session's tables take about 130 MB.
+the default grid a 90 s session's tables take 347 MiB (270 steps x 336 000 nodes
+x 4 bytes).
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ from controllers.eye_contact.model import EyeContactModel
 from controllers.policies import PolicyContext, PolicyError
 from controllers.policies.optimal import Grid, OptimalPolicy, OptimalTables, PersonChain, solve
 
-#: How many computed optima a process keeps (each ~130 MB at 90 s, the default grid).
+#: How many computed optima a process keeps (each 347 MiB at 90 s, the default grid).
 CACHED = 2
 
 
