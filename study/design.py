@@ -124,6 +124,7 @@ class StudyDesign:
                                f"got {','.join(self.perceptions)!r}")
         from hri_sim.policies.registry import check_policy_list
         check_policy_list(",".join(self.policies))
+        self.policy_names()                 # two policies of one name: refused
         from hri_sim.session.config import refuse_idle_settings
         # An option set for the study that acts on none of its sessions is refused (a
         # --backend with heuristics alone, wizard settings without the wizard, ...).
@@ -132,6 +133,12 @@ class StudyDesign:
                               for policy, perception in self.arms()])
         for policy, perception in self.arms():      # validates the session options
             self.arm_config(policy, perception)
+
+    def policy_names(self) -> dict[str, str]:
+        """What reports and file names call each policy (hri_sim.policies.registry
+        .policy_label: a learned policy by its own name), by its spec; distinct."""
+        from hri_sim.policies.registry import policy_labels
+        return policy_labels(self.policies)
 
     def arm_config(self, policy: str, perception: str):
         """The SessionConfig of a session in this arm, in the first condition and of the
@@ -176,6 +183,15 @@ class Participant:
     look_back_rate: float | None = 0.2
     model: str = "markov"                   # the person's participant model
     parameters: tuple[tuple[str, float], ...] = ()   # its parameters (not markov's)
+
+
+def draw_rates(population, rng: np.random.Generator, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """n people's look-away and look-back rates from a population (the paper's: one
+    symmetric rate each, log-normal around 0.2 /s)."""
+    if population.is_paper:
+        rates = np.clip(RATE_MEDIAN * np.exp(RATE_LOG_SD * rng.standard_normal(n)), *RATE_CLIP)
+        return rates, rates
+    return population.draw(rng, n)
 
 
 def participants(design: StudyDesign) -> list[Participant]:

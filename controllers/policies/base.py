@@ -32,12 +32,18 @@ class Belief:
     robot_gaze: int          # the robot's own gaze in the last step
     step: int                # the control step about to be decided (0 = the first)
     human_dwell: int = 1     # steps the perceived gaze has held its value (1: it just changed)
+    # What the robot measures: the eye contact its body realised in the last step (the
+    # decision itself without a body; 0 before the first step).
+    eye_contact: float = 0.0
+    session_steps: int | None = None    # the session's length in control steps, if known
 
     @classmethod
-    def from_state(cls, state: InteractionState, step: int, human_dwell: int = 1) -> "Belief":
+    def from_state(cls, state: InteractionState, step: int, human_dwell: int = 1,
+                   eye_contact: float = 0.0, session_steps: int | None = None) -> "Belief":
         return cls(connection=state.x[0], awkwardness=state.x[1], duration=state.d,
                    threshold=state.z, human_gaze=state.u[1], switched=state.u[4],
-                   robot_gaze=state.u[0], step=step, human_dwell=human_dwell)
+                   robot_gaze=state.u[0], step=step, human_dwell=human_dwell,
+                   eye_contact=float(eye_contact), session_steps=session_steps)
 
 
 @runtime_checkable
@@ -65,8 +71,11 @@ class PolicyContext:
     backend: str = "exact"            # for the MPC policies
     solver: str | None = None
     deadline_s: float | None = None   # a solve later than this is replaced (default: dt; exact: none)
-    # The person's gaze model, when the session knows it (controllers.policies.aware.
-    # PersonModel: their switch probabilities); None: only human_switch_rate is known.
+    session_steps: int | None = None  # the session's length in control steps
+    # The person's gaze model, when the session knows it: their switch probabilities
+    # (controllers.policies.aware.PersonModel; a controllers.policies.optimal.PersonChain
+    # for a person whose switching does not depend on how long their gaze has held);
+    # None: only human_switch_rate is known.
     person: object | None = None
 
 

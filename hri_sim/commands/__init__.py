@@ -43,6 +43,8 @@ COMMANDS: dict[str, Command] = {c.name: c for c in (
             "hri_sim.commands.validate"),
     Command("robot", "drive a real robot head (Reachy Mini) with the same policy",
             "hri_sim.commands.robot"),
+    Command("train", "train a gaze policy (Stable-Baselines3) on the environment",
+            "hri_sim.commands.train"),
 )}
 
 

@@ -56,6 +56,8 @@ OUTPUTS = {
                         "recordings", "study.json"}),
     "power": frozenset({"pool", "replicates", "power.json", "power.png", "power.svg",
                         "report.md"}),
+    "train": frozenset({"model.zip", "policy.json", "curve.csv", "learning_curve.png",
+                        "learning_curve.svg", "checkpoints"}),
 }
 _RENAME_EXCHANGE = 2          # linux/fs.h
 _AT_FDCWD = -100

@@ -15,6 +15,7 @@ import numpy as np
 
 from controllers.eye_contact import EyeContactModel
 from controllers.policies import GazePolicy, PolicyContext
+from controllers.policies.optimal import PersonChain
 from hri_sim.participants.base import Participant, make_participant, model_hazard
 from hri_sim.perception.base import GazePerceiver, perception
 from hri_sim.physics.embodiment import Embodiment, KinematicBody
@@ -36,9 +37,12 @@ class SessionParts:
     owns_perceiver: bool
     robot_gaze_input: str = "commanded"
 
+    session_steps: int | None = None
+
     def interaction(self) -> Interaction:
         """A fresh interaction of these parts (one control step at a time)."""
-        return Interaction(self.model, self.human, self.perceiver, self.body, self.robot_gaze_input)
+        return Interaction(self.model, self.human, self.perceiver, self.body,
+                           self.robot_gaze_input, session_steps=self.session_steps)
 
 
 def build_session(config: SessionConfig, streams: dict[str, np.random.Generator], *,
@@ -60,10 +64,7 @@ def build_session(config: SessionConfig, streams: dict[str, np.random.Generator]
                                  parameters)
     policy = None
     if with_policy:
-        policy = make_policy(config.policy, PolicyContext(
-            model=model, rng=streams["policy"], human_switch_rate=config.human.gaze_switch_rate,
-            backend=config.backend, solver=config.solver, deadline_s=config.deadline_s,
-            person=model_hazard(config.participant, config.human, parameters, model.dt)))
+        policy = make_policy(config.policy, policy_context(config, model, streams["policy"]))
     body = body if body is not None else make_body(config, streams["body"])
     world = getattr(body, "world", None)
     if config.appearance != "default" and world is not None:
@@ -74,7 +75,33 @@ def build_session(config: SessionConfig, streams: dict[str, np.random.Generator]
         perceiver = make_configured_perceiver(config, streams["perception"], world, keep_frames)
     return SessionParts(model=model, human=human, body=body, perceiver=perceiver,
                         policy=policy, owns_perceiver=owns_perceiver,
-                        robot_gaze_input=config.robot_gaze_input)
+                        robot_gaze_input=config.robot_gaze_input,
+                        session_steps=config.control_steps)
+
+
+def policy_context(config: SessionConfig, model: EyeContactModel,
+                   rng: np.random.Generator) -> PolicyContext:
+    """What the session's policy factory is given: the model, its stream, the person's
+    switch rate and per-step chain, the MPC backend, the session's length."""
+    return PolicyContext(model=model, rng=rng, human_switch_rate=config.human.gaze_switch_rate,
+                         backend=config.backend, solver=config.solver,
+                         deadline_s=config.deadline_s, session_steps=config.control_steps,
+                         person=person_model(config, model.dt))
+
+
+def person_model(config: SessionConfig, dt: float):
+    """The participant's gaze model as a planning policy sees it (PolicyContext.person):
+    for a person whose switching does not depend on how long their gaze has held
+    (markov, reactive), the per-step chain of the optimum (four probabilities: away
+    and back, after a step the robot looked or not: the model's own); for one whose
+    does, the model's switch probabilities (hri_sim.participants.hazard.SwitchHazard);
+    None for a user's own model, whose probabilities are its own."""
+    hazard = model_hazard(config.participant, config.human, dict(config.participant_parameters), dt)
+    if hazard is None or hazard.dwells:
+        return hazard
+    away, back = ([float(hazard.probability([state], [robot], [1])[0]) for robot in (0, 1)]
+                  for state in (1, 0))
+    return PersonChain(tuple(away), tuple(back), config.human.p_initially_looking)
 
 
 def make_body(config: SessionConfig, rng: np.random.Generator) -> Embodiment:

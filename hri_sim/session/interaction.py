@@ -44,8 +44,10 @@ class Interaction:
     """The person, what the robot perceives of them, the interaction state, the body."""
 
     def __init__(self, model: EyeContactModel, human: Participant, perceiver: GazePerceiver,
-                 body: Embodiment, robot_gaze_input: str = "commanded"):
+                 body: Embodiment, robot_gaze_input: str = "commanded",
+                 session_steps: int | None = None):
         self.model, self.human, self.perceiver, self.body = model, human, perceiver, body
+        self.session_steps = session_steps
         self.truth = initial_state(model)
         self.belief = initial_state(model)
         self.k = 0
@@ -53,6 +55,7 @@ class Interaction:
         self._seen_input = robot_gaze_input == "seen"
         self.perceived_dwell = 1    # steps the perceived gaze has held its value
         self._perceived = None
+        self._eye_contact = 0.0     # what the body measured in the step before
 
     def step(self, robot_gaze: int) -> StepRecord:
         h = self.human.step(self._robot_seen)
@@ -64,10 +67,14 @@ class Interaction:
         self.belief = plant_step(self.model, self.belief, g, perceived)
         self.k += 1
         self._robot_seen = seen
+        self._eye_contact = float(outcome.eye_contact)
         self.perceived_dwell = self.perceived_dwell + 1 if perceived == self._perceived else 1
         self._perceived = perceived
         return StepRecord(robot_gaze, h, perceived, self.truth, outcome, seen)
 
-    def robot_belief(self) -> Belief:
-        """What the robot believes before the coming step (a policy decides from it)."""
-        return Belief.from_state(self.belief, self.k, human_dwell=self.perceived_dwell)
+    def policy_belief(self) -> Belief:
+        """What a policy is given for the coming step (and what the environments
+        observe): the robot's belief, how long the perceived gaze has held, the eye
+        contact its body measured in the last step, the step and the session's length."""
+        return Belief.from_state(self.belief, self.k, human_dwell=self.perceived_dwell,
+                                 eye_contact=self._eye_contact, session_steps=self.session_steps)
