@@ -147,7 +147,6 @@ class EyeContactGymEnv(gymnasium.Env):
         if unknown:
             raise InvalidInput(f"{ENV_ID}: reset options: unknown {unknown[0]!r}; expected 'human'")
         if options and "human" in options:
-            from dataclasses import replace
             from hri_sim.session import SessionConfig
             self._env.config = SessionConfig(**{**{f.name: getattr(self.config, f.name)
                                                    for f in fields(self.config)},
