@@ -70,7 +70,7 @@ def _verdict(condition: str, ranked: list[str], against: dict) -> str:
         return text
     better = [pol for pol in ranked[:ranked.index(REFERENCE_POLICY)]]
     if not better:
-        return text + (f" The paper's MPC has the lowest mean cost on its own goal.")
+        return text + (" The paper's MPC has the lowest mean cost on its own goal.")
     clauses = []
     for pol in better:
         t = against[pol]["realised_cost"]

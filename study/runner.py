@@ -22,7 +22,6 @@ import logging
 import math
 import os
 import re
-import sys
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict
 from pathlib import Path

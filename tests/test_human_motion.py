@@ -11,7 +11,6 @@ import pytest
 from controllers import main_sequence as ms
 from hri_sim.bench.motion import traced_session
 from hri_sim.infra.randomness import SESSION_STREAMS, independent_streams
-from hri_sim.physics.gaze_shifts import find_shifts
 from hri_sim.physics.gaze_trace import GazeTrace
 from hri_sim.session import SessionConfig, run_session
 from hri_sim.session.builder import make_body
