@@ -41,3 +41,34 @@ def gather_recordings(paths: list[Path], target: Path) -> Path:
     finally:
         tmp.unlink(missing_ok=True)
     return target
+
+
+def gather_study(design, summary: dict, rows: list[dict], recordings: dict, out: Path,
+                 target: Path) -> list[Path]:
+    """The study's gathered file: its overview recording first (study.overview: the viewer
+    opens on it, and it names every session recording), then each recorded session's,
+    in participant order. ``recordings``: study.runner.recording_paths's (participant,
+    arm) -> path; returns the session files gathered."""
+    import tempfile
+
+    from hri_sim.recording.reader import recording_ids
+    from study.overview import overview_id, write_overview
+    from study.runner import recording_name
+    by_key = {(r["participant"], (r["policy"], r["perception"])): r for r in rows}
+    sessions, paths = [], []
+    for (participant, (policy, perception)), path in recordings.items():
+        row = by_key[participant, (policy, perception)]
+        path = Path(path)
+        paths.append(path)
+        sessions.append({"name": recording_name({"id": participant, "condition": row["condition"]},
+                                                policy, perception),
+                         "participant": participant, "condition": row["condition"],
+                         "policy": policy, "perception": perception, "row": row,
+                         "recording_id": recording_ids(path)[0]})
+    figures = [out / "gaze.png", out / "policies.png"]
+    with tempfile.TemporaryDirectory(prefix=f".{target.name}.", dir=target.parent) as tmp:
+        overview = write_overview(Path(tmp) / "overview.rrd", summary, sessions, figures,
+                                  overview_id(design.fingerprint(),
+                                              [s["recording_id"] for s in sessions]))
+        gather_recordings([overview, *paths], target)
+    return paths

@@ -294,7 +294,8 @@ def test_a_studys_recorded_sessions_stream_live_each_its_own_recording(tmp_path,
             assert summary[key] == pytest.approx(rows[participant][key], abs=1e-9), key
     # inspect asks which of the gathered recordings, and reads the one it is given.
     ambiguous = hri_sim("inspect", str(gathered))
-    assert ambiguous.returncode == 2 and "holds 2 recordings" in ambiguous.stderr
+    # Two sessions and the study's overview (tests/test_study_overview.py).
+    assert ambiguous.returncode == 2 and "holds 3 recordings" in ambiguous.stderr
     assert "--recording ID" in ambiguous.stderr and len(ambiguous.stderr.splitlines()) == 1
     named = hri_sim("inspect", str(gathered), "--recording", kept.recording_id, "--json")
     assert named.returncode == 0, named.stderr

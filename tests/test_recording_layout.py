@@ -11,6 +11,7 @@ import rerun.chunk as rrc
 
 from hri_sim.recording.layout import (
     ABOUT,
+    ABOUT_SHARES,
     EYE_TARGET,
     PLOTS,
     PREDICTED,
@@ -124,6 +125,11 @@ def test_the_blueprint_opens_on_sim_time_with_the_scene_the_signals_and_the_text
     assert not any(kind == "2D" for kind, _ in views.values())     # no images: no camera views
     (eye,) = stored["eyes"].values()
     assert eye["look_target"] == pytest.approx(EYE_TARGET, abs=1e-6)
+    # A session alone: the recording panel closed (a study's sessions open it:
+    # tests/test_study_overview.py), the text panel's share as the screenshot was taken.
+    from rerun.blueprint.components import PanelState
+    assert stored["panels"]["blueprint_panel"] == PanelState.Collapsed.value
+    assert stored["row_shares"][("3D scene", "session")] == pytest.approx(ABOUT_SHARES)
 
 
 def test_the_text_panel_holds_the_configuration_and_the_headline_statistics(session):

@@ -26,7 +26,7 @@ from hri_sim.policies.registry import BUILTINS, check_buildable, check_policy_li
 from hri_sim.recording.live import relay_for_workers, start_viewers
 from hri_sim.recording.recorder import APPLICATION_ID
 from study.design import SESSION_OPTIONS, StudyDesign, participants
-from study.gather import gather_recordings
+from study.gather import gather_study
 from study.outputs import write_outputs
 from study.population import load_population
 from study.runner import (
@@ -189,17 +189,17 @@ def _write_study(args, design, request, out: Path, gathered: Path | None, condit
                      realtime=request.realtime is True)
     summary = write_outputs(design, rows, out)
     if gathered is not None:
-        paths = [Path(p) for p in recording_paths(participants(design), out, args.record,
-                                                  design).values()]
-        gather_recordings(paths, gathered)
+        paths = gather_study(design, summary, rows,
+                             recording_paths(participants(design), out, args.record, design),
+                             out, gathered)
     _print_result(summary, conditions, tuple(summary["design"].get("policies", policies)),
                   args.json, print_result)
     tell("study", f"wrote {out}/participants.csv, summary.json, gaze.png, gaze.svg, "
                   f"{'policies.png, policies.svg, ' if len(policies) > 1 else ''}report.md"
                   + (f" (recordings in {out / 'recordings'})" if args.record != "none" else ""))
     if gathered is not None:
-        tell("study", f"gathered the {len(paths)} recorded sessions into {gathered} (open them "
-                      f"all with: {rerun_command()} {gathered})")
+        tell("study", f"gathered the {len(paths)} recorded sessions and an overview naming "
+                      f"them into {gathered} (open them all with: {rerun_command()} {gathered})")
     return host
 
 

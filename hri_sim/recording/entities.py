@@ -204,7 +204,10 @@ def log_perception_statistics(rec, result) -> None:
         **{k: v for k, v in summary.items() if k.startswith("perception_")}))
 
 
-def log_properties(rec, result, options: RecordingOptions, frames: dict) -> None:
+def log_properties(rec, result, options: RecordingOptions, frames: dict,
+                   one_of_many: bool = False) -> None:
+    """The session's configuration, the versions, the layout (one_of_many: a study's
+    session, hri_sim.recording.layout.make_blueprint) and, last, the 'complete' mark."""
     from importlib.metadata import version
 
     import mujoco
@@ -222,7 +225,7 @@ def log_properties(rec, result, options: RecordingOptions, frames: dict) -> None
     rec.send_property("versions", rr.AnyValues(
         hri_sim=hri_sim.__version__, mujoco=mujoco.__version__, cvxpy=version("cvxpy"),
         rerun_sdk=rr.__version__, numpy=np.__version__))
-    send_layout(rec, result, options.describe())
+    send_layout(rec, result, options.describe(), one_of_many=one_of_many)
     rec.send_property("complete", rr.AnyValues(frames=int(sum(frames.values()))))
 
 

@@ -241,9 +241,9 @@ def about_markdown(config: dict, summary: dict, recording: dict) -> str:
         physics = ("kinematic (no physics)" if config.get("kinematic")
                    else f"{config.get('physics_hz')} Hz physics")
         length = f"{_number(config.get('seconds'), 1)} s simulated, {physics}"
-    lines = [f"### Session: goal {goal}, policy {policy}, seed {seed}", "",
+    lines = [f"#### Session: goal {goal}, policy {policy}, seed {seed}", "",
              f"{length}, perception {config.get('perception')}.", "",
-             "#### Headline statistics", "", "| | |", "|---|---|"]
+             "| headline statistics | |", "|---|---|"]
     lines += [f"| {label} | {value} |" for label, value in headline_rows(summary)]
     lines += ["", "#### Configuration", "", "| setting | value |", "|---|---|"]
     # The settings that acted on the session (describe()'s None: one that did not).
@@ -300,6 +300,13 @@ ROBOT_PLOTS = ("robot head: yaw", "robot head: pitch", "robot head: error", "rob
 #: A MuJoCo body's joints (none on a robot).
 JOINT_PLOTS = ("joint angles", "joint torques")
 STACKED = ("connection and awkwardness", "person's gaze", "robot's eye contact")
+#: The 3D scene's and the text panel's shares of the left column (blueprint row shares):
+#: the panel's title and headline statistics (13 lines) show whole in the viewer's
+#: 1600 x 1000 window (docs/images/viewer-session.png); the configuration below them
+#: scrolls. (At 3 : 2 the panel showed the title and three of its statistics.)
+#: A study's session, with the recording panel open, has a narrower left column: its
+#: lines wrap, and the panel takes more of the column.
+ABOUT_SHARES, ABOUT_SHARES_ONE_OF_MANY = [1, 1.3], [1, 1.8]
 
 
 def _plot(name: str) -> rrb.TimeSeriesView:
@@ -310,12 +317,17 @@ def _plot(name: str) -> rrb.TimeSeriesView:
 
 
 def make_blueprint(render: bool = True, perception_frames: bool = False,
-                   robot: bool = False) -> rrb.Blueprint:
+                   robot: bool = False, one_of_many: bool = False) -> rrb.Blueprint:
     """The layout a session recording opens with: the cameras side by side; the 3D
     scene over the text panel; connection and awkwardness with the MPC's prediction,
     the person's gaze, the robot's eye contact and, in tabs, events, plant inputs, the
     MPC and the joints (a robot session's: its head's goal, target and pose, in their
-    place), all on ``sim_time``."""
+    place), all on ``sim_time``.
+
+    one_of_many: the session is one of a study's (a recording with a name): the
+    recording panel on the left is open, listing every recording a gathered file
+    holds by its name (participant, condition, policy, perception) and the study's
+    overview (study.overview), whichever of them the viewer opens on."""
     cameras = [rrb.Spatial2DView(origin=f"cameras/{name}", name=name)
                for name in (CAMERAS if render else ())]
     if perception_frames:
@@ -330,18 +342,19 @@ def make_blueprint(render: bool = True, perception_frames: bool = False,
     tabs = [_plot(name) for name in PLOTS if name not in hidden]
     signals = rrb.Vertical(*(_plot(name) for name in STACKED), rrb.Tabs(*tabs),
                            row_shares=[3, 1.4, 1.4, 2])
-    left = rrb.Vertical(scene, about, row_shares=[3, 2])
+    left = rrb.Vertical(scene, about, row_shares=ABOUT_SHARES_ONE_OF_MANY if one_of_many
+                        else ABOUT_SHARES)
     body = rrb.Horizontal(left, signals, column_shares=[1, 2])
     root = rrb.Vertical(rrb.Horizontal(*cameras), body, row_shares=[1, 2.4]) if cameras else body
     # Following: a file opens at its end (every frame and pose at the session's last
     # state), a live session follows what arrives.
     return rrb.Blueprint(root, rrb.TimePanel(timeline=SIM_TIME, state="collapsed",
                                              play_state="following"),
-                         rrb.BlueprintPanel(state="collapsed"),
+                         rrb.BlueprintPanel(state="expanded" if one_of_many else "collapsed"),
                          rrb.SelectionPanel(state="collapsed"))
 
 
-def send_layout(rec, result, recording: dict) -> None:
+def send_layout(rec, result, recording: dict, one_of_many: bool = False) -> None:
     """At the session's end: the horizon's styles (if the session's horizon is not the
     default that was styled at the start), the text panel and the blueprint."""
     horizon = result_horizon(result)
@@ -352,4 +365,5 @@ def send_layout(rec, result, recording: dict) -> None:
     rec.send_blueprint(make_blueprint(render=bool(recording.get("render", True)),
                                       perception_frames=bool(getattr(result, "perception_frames",
                                                                      None)),
-                                      robot=bool(getattr(result, "body_series", None))))
+                                      robot=bool(getattr(result, "body_series", None)),
+                                      one_of_many=one_of_many))

@@ -200,6 +200,7 @@ class SessionRecorder:
         self.sample_every = 1
         self.frame_every = 1
         self.live = live
+        self.name = name
         self._streams = [self.rec] + ([live.rec] if live is not None else [])
         for rec in self._streams:
             if name is not None:
@@ -243,7 +244,8 @@ class SessionRecorder:
             if o.video_settings is not None:
                 log_video_codecs(rec, CAMERAS)
         if self.live is not None:       # the layout from the start (resent at the end)
-            self.live.rec.send_blueprint(make_blueprint(render=o.render))
+            self.live.rec.send_blueprint(make_blueprint(render=o.render,
+                                                        one_of_many=self.name is not None))
 
     def watch_perceiver(self, perceiver) -> None:
         """Called by the session once its perceiver exists: a camera perceiver's frames
@@ -254,7 +256,8 @@ class SessionRecorder:
         self._seen_frames, self._seen_series = perceiver.frames_kept, perceiver.series
         if self.live is not None:       # the layout with the perceiver's view, from the start
             self.live.rec.send_blueprint(make_blueprint(render=self.options.render,
-                                                        perception_frames=True))
+                                                        perception_frames=True,
+                                                        one_of_many=self.name is not None))
 
     def on_step(self, steps_done: int, steps: dict, solves: list) -> None:
         """Called by the session loop after each control step with its per-step arrays
@@ -388,7 +391,8 @@ class SessionRecorder:
             self._seen_series = lambda: result.perception_series
         self._send_live(len(result.signals.robot_gaze))
         log_perception_statistics(self.live.rec, result)
-        log_properties(self.live.rec, result, self.options, self.frames)
+        log_properties(self.live.rec, result, self.options, self.frames,
+                       one_of_many=self.name is not None)
         problem = self.live.close()
         if problem is not None:
             text = f"the live viewer did not take the whole session ({problem})"
@@ -438,7 +442,8 @@ class SessionRecorder:
             self._log_samples(rec)
         log_perception(rec, result, dt)
         log_body_series(rec, result)
-        log_properties(rec, result, self.options, self.frames)
+        log_properties(rec, result, self.options, self.frames,
+                       one_of_many=self.name is not None)
 
     def _log_samples(self, rec, lo: int = 0) -> None:
         """Body poses and joint signals from sample ``lo`` on."""
