@@ -10,7 +10,7 @@ second worker was measured to differ from the session's own process's at about 6
 PSNR, not bit for bit: tests/test_recording.py compares decoded frames.)
 
 Why H.264 and these settings (measured on 60 s of a session's real frames; see
-docs/recordings.md): libx264 at ``superfast`` with ``zerolatency`` costs about 0.9 ms
+docs/recordings.md): libx264 at ``superfast`` with ``zerolatency`` cost about 0.9 ms
 of CPU a 320x240 frame with the colour conversion, against about 1.7 ms for SVT-AV1,
 the wheel's AV1 encoder, whose low-delay mode also drops the eye camera's blink frames
 to about 22 dB. H.264 plays in every browser's web viewer; Rerun's native viewer decodes
@@ -30,9 +30,17 @@ from hri_sim.infra.errors import SetupError
 #: The constant rate factor by default: about 0.4 MB a simulated minute for each
 #: 320x240 camera at 10 fps, every frame at 36 dB PSNR or more (docs/recordings.md).
 DEFAULT_CRF = 28
-#: x264's speed preset: superfast is the fastest that keeps the size (ultrafast turns
-#: off CABAC and inter prediction tools: a third larger at the same CRF).
-PRESET = "superfast"
+#: x264's speed preset: veryfast, measured on 30 s of two sessions' real frames
+#: (docs/recordings.md): 10 % smaller than superfast at the same CRF for 0.4 ms more
+#: CPU a frame; medium and slower save only 3-5 % more at 2-4 times veryfast's CPU.
+#: (ultrafast turns off CABAC and inter prediction tools: a third larger.)
+PRESET = "veryfast"
+#: x264's own parameters. ipratio 1.7 (x264's default 1.4): each GOP's keyframe at a
+#: lower quantiser than its P-frames, which then predict from a better picture and
+#: spend less; scenecut=0: no extra I-frame at an abrupt change (a blink filling the eye
+#: camera) within a GOP that is at most a second long anyway. Together 6 % smaller
+#: at the same CRF, every frame's PSNR within 0.3 dB of before (docs/recordings.md).
+X264_PARAMS = "ipratio=1.7:scenecut=0"
 #: At most this long between keyframes, in simulated seconds.
 KEYFRAME_EVERY_S = 1.0
 #: H.264's 4:2:0 colour and BT.601's matrix at limited range, as OpenCV converts RGB to
@@ -95,7 +103,8 @@ class FrameEncoder:
         context.colorspace, context.color_range = COLORSPACE_BT601, RANGE_LIMITED
         # zerolatency: no lookahead and no frame threads, so each frame's sample comes
         # out as it goes in (a live viewer sees it at once).
-        context.options = {"preset": PRESET, "tune": "zerolatency", "crf": str(self.crf)}
+        context.options = {"preset": PRESET, "tune": "zerolatency", "crf": str(self.crf),
+                           "x264-params": X264_PARAMS}
         return context
 
     def encode(self, index: int, rgb: np.ndarray) -> bytes:
