@@ -249,10 +249,9 @@ def test_recording_does_not_change_the_session(tmp_path):
 
 @pytest.mark.parametrize("video", [True, False], ids=["video", "images"])
 def test_frames_rendered_by_workers_equal_frames_rendered_in_process(tmp_path, video):
-    """Images are the same bytes whichever process renders them. A video's GOPs are
-    encoded each by a fresh encoder; the GOP a second worker encodes was measured to
-    differ from the in-process one at about 60 dB PSNR (not bit for bit), so the
-    decoded frames are compared."""
+    """Images and video samples are the same bytes whichever process renders and
+    encodes them. (A second worker's first frame once had one pixel off by one, which
+    made its GOP's samples differ: hri_sim.physics.rendering.CameraRenderer._warm_up.)"""
     def left_eye_frames(workers):
         path = tmp_path / f"w{workers}.rrd"
         run_session(SessionConfig(seconds=3, seed=6),
@@ -264,13 +263,8 @@ def test_frames_rendered_by_workers_equal_frames_rendered_in_process(tmp_path, v
 
     in_process, pooled = left_eye_frames(0), left_eye_frames(2)
     assert in_process.times.tolist() == pooled.times.tolist()
-    if not video:
-        assert in_process.payloads == pooled.payloads
-    else:
-        from hri_sim.physics.video import psnr
-        a, b = in_process.decoded(range(15)), pooled.decoded(range(15))
-        assert min(psnr(a[i], b[i]) for i in range(15)) >= 50
-        assert in_process.payloads[:5] == pooled.payloads[:5]     # the first worker's GOP
+    # Video: three GOPs of 5 frames, the second encoded by the second worker.
+    assert in_process.payloads == pooled.payloads
 
 
 def test_a_recording_file_that_cannot_be_created_is_an_os_error_naming_it(tmp_path):

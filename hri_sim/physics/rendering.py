@@ -48,6 +48,21 @@ class CameraRenderer:
                             f"or use --no-render): {str(exc).splitlines()[0] if str(exc) else exc}") from None
         self.cameras = cameras
         self.width, self.height = width, height
+        self._warm_up(model)
+
+    def _warm_up(self, model) -> None:
+        """Render each camera once, at the model's reference pose, and throw it away.
+        A fresh context's first frame can differ from the same scene rendered later:
+        measured, one pixel of the left eye off by 1 in the first frame a second render
+        worker drew, so that its GOP's H.264 samples differed (decoded ~60 dB from the
+        session's own process's). After one render every context draws alike, so the
+        frames, and the samples, are the same whichever process renders them."""
+        import mujoco
+        data = mujoco.MjData(model)
+        mujoco.mj_kinematics(model, data)
+        mujoco.mj_camlight(model, data)
+        for name in self.cameras:
+            self.render(data, name)
 
     def render(self, data, camera: str) -> np.ndarray:
         """An RGB frame (height, width, 3) of the camera."""

@@ -5,9 +5,9 @@ libx264 (PyAV's wheels carry it) into one sample a frame, the form Rerun's
 Each group of pictures (GOP, one second of frames at most, so that a viewer that joins
 late gets a keyframe within a second) is encoded on its own, by a fresh encoder that
 starts it with a keyframe: its bytes depend on its frames alone, so any render worker
-can encode any GOP (hri_sim.physics.render_pool). (A GOP rendered and encoded by a
-second worker was measured to differ from the session's own process's at about 60 dB
-PSNR, not bit for bit: tests/test_recording.py compares decoded frames.)
+can encode any GOP (hri_sim.physics.render_pool), and the samples are the same bytes
+whichever does (tests/test_recording.py; the encoder is deterministic, and each
+renderer draws one throw-away frame first: hri_sim.physics.rendering).
 
 Why H.264 and these settings (measured on 60 s of a session's real frames; see
 docs/recordings.md): libx264 at ``superfast`` with ``zerolatency`` cost about 0.9 ms
@@ -31,7 +31,7 @@ from hri_sim.infra.errors import SetupError
 #: 320x240 camera at 10 fps, every frame at 36 dB PSNR or more (docs/recordings.md).
 DEFAULT_CRF = 28
 #: x264's speed preset: veryfast, measured on 30 s of two sessions' real frames
-#: (docs/recordings.md): 10 % smaller than superfast at the same CRF for 0.4 ms more
+#: (docs/recordings.md): 10 % smaller than superfast at the same CRF for 0.3 ms more
 #: CPU a frame; medium and slower save only 3-5 % more at 2-4 times veryfast's CPU.
 #: (ultrafast turns off CABAC and inter prediction tools: a third larger.)
 PRESET = "veryfast"
