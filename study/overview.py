@@ -96,7 +96,7 @@ def write_overview(target: Path, summary: dict, sessions: list[dict], figures: l
             views = [rrb.Spatial2DView(origin=f"{FIGURES}/{f.stem}", name=f.name) for f in shown]
             text = rrb.TextDocumentView(origin=TEXT, name="study")
             root = rrb.Horizontal(text, rrb.Vertical(*views) if len(views) > 1 else views[0],
-                                  column_shares=[3, 2]) if views else text
+                                  column_shares=[2.2, 1]) if views else text
             # The recording panel (the left one) open: it lists every recording in the file.
             rec.send_blueprint(rrb.Blueprint(root, rrb.BlueprintPanel(state="expanded"),
                                              rrb.SelectionPanel(state="collapsed"),
