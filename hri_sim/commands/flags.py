@@ -258,7 +258,7 @@ def _flags() -> dict[str, tuple[tuple[str, ...], dict]]:
                                      help="each camera recorded as an H.264 video stream "
                                           "(the default; Rerun's native viewer decodes it "
                                           "with an FFmpeg 5.1+ on PATH), or with --no-video "
-                                          "each frame a JPEG image (frames about 8x larger)")),
+                                          "each frame a JPEG image (frames about 9x larger)")),
         "video-crf": (("--video-crf",), dict(type=int_in(0, 51), default=DEFAULT_CRF,
                                              metavar="CRF",
                                              help="the video's quality, x264's constant rate "
