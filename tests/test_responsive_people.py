@@ -211,6 +211,12 @@ def always_looking(traits, parameters, dt, rng):
 @pytest.mark.parametrize("args, message", [
     (("session", "--kinematic", "--robot-gaze-input", "seen"), "robot_gaze_input"),
     (("session", "--kinematic", "--participant", "nobody"), "participant"),
+    (("session", "--kinematic", "--participant", "no_such_module:make"),
+     "participant no_such_module:make: cannot import no_such_module (ModuleNotFoundError"),
+    (("session", "--kinematic", "--participant", "tests.test_responsive_people:absent"),
+     "tests.test_responsive_people has no callable absent"),
+    (("session", "--kinematic", "--participant", "tests.test_responsive_people:"),
+     "expected package.module:factory"),
     (("session", "--kinematic", "--participant", "reactive", "--participant-parameters",
       "away_rate_robot_looking=9"), "away_rate_robot_looking"),
     (("session", "--kinematic", "--participant", "reactive", "--participant-parameters",

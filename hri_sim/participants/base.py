@@ -17,13 +17,12 @@ person through ``make_participant``.
 
 from __future__ import annotations
 
-import importlib
 from typing import Callable, Mapping, Protocol
 
 import numpy as np
 
 from controllers.errors import InvalidInput
-from hri_sim.infra.errors import first_line
+from hri_sim.infra.user_code import load_factory
 from hri_sim.participants.hazard import MODELS, SwitchHazard, check_values, nested_defaults
 
 
@@ -66,16 +65,7 @@ def resolve_participant(spec: str) -> Callable[..., Participant]:
     if ":" not in spec:
         raise InvalidInput(f"participant: expected one of {', '.join(PARTICIPANTS)} or "
                            f"package.module:factory, got {spec!r}")
-    module_name, _, attr = spec.partition(":")
-    try:
-        module = importlib.import_module(module_name)
-    except (Exception, SystemExit) as exc:       # an import runs user code
-        raise InvalidInput(f"participant {spec}: cannot import {module_name} "
-                           f"({type(exc).__name__}: {first_line(exc, 'no message')})") from None
-    factory = getattr(module, attr, None)
-    if factory is None or not callable(factory):
-        raise InvalidInput(f"participant {spec}: {module_name} has no callable {attr}")
-    return factory
+    return load_factory(spec, "participant", InvalidInput)
 
 
 def resolve_parameters(spec: str, traits, given: Mapping[str, float], dt: float

@@ -33,7 +33,9 @@ class StepOutcome:
 class Embodiment(Protocol):
     """A robot body. world: its MuJoCo world (None without physics); attach_recorder:
     have it feed a recording (poses, joints, frames) while stepping; advance: one
-    control step."""
+    control step; stats and series: what the body itself measured over the session
+    (a networked robot's link figures), merged into the summary and the recording;
+    a simulated body measures nothing beyond the session's own signals."""
 
     world: object | None
 
@@ -41,8 +43,22 @@ class Embodiment(Protocol):
 
     def advance(self, robot_looks: int, human_looks: int) -> StepOutcome: ...
 
+    def stats(self) -> dict: ...
 
-class KinematicBody:
+    def series(self) -> dict: ...
+
+
+class _NothingOfItsOwn:
+    """The simulated bodies' stats and series: none beyond the session's signals."""
+
+    def stats(self) -> dict:
+        return {}
+
+    def series(self) -> dict:
+        return {}
+
+
+class KinematicBody(_NothingOfItsOwn):
     """No physics: the decision is the gaze (for statistics tests and comparison)."""
 
     world = None
@@ -56,7 +72,7 @@ class KinematicBody:
                            seen_looking=contact)
 
 
-class PhysicalBody:
+class PhysicalBody(_NothingOfItsOwn):
     """The MuJoCo head and mannequin: gaze targets -> PD torques -> measured eye contact.
 
     Once per control step (name look-ups allowed): the robot's gaze target (the

@@ -14,10 +14,8 @@ from __future__ import annotations
 import numpy as np
 
 from hri_sim.infra.errors import InputFileError
+from hri_sim.physics.world import JOINT_SENSORS
 
-#: The joint sensors a trace reads, by the joint they measure.
-JOINT_SENSORS = ("neck_pan", "neck_tilt", "left_eye_pan", "left_eye_tilt", "right_eye_pan",
-                 "right_eye_tilt", "left_upper_lid", "right_upper_lid")
 
 
 class GazeTrace:

@@ -72,10 +72,14 @@ GAZE_CAMERAS = ("left_eye", "right_eye", "human_view")
 GAZE_SITES = ("human_eyes", "left_eye_center", "right_eye_center")
 GAZE_SENSORS = tuple(f"{c}_zaxis" for c in GAZE_CAMERAS) + tuple(f"{c}_pos" for c in GAZE_CAMERAS) \
     + tuple(f"{s}_pos" for s in GAZE_SITES)
-# Then the angles a lid covers a pupil by (one value each): upper lids, eye tilts, in
-# EYE_NAMES order.
-LID_SENSORS = ("left_upper_lid_q", "right_upper_lid_q", "left_eye_tilt_q",
-               "right_eye_tilt_q")
+# The head's joints with a position sensor ``{joint}_q`` each (mjcf/scene.xml), in the
+# order a motion trace keeps them (hri_sim.physics.gaze_trace).
+JOINT_SENSORS = ("neck_pan", "neck_tilt", "left_eye_pan", "left_eye_tilt", "right_eye_pan",
+                 "right_eye_tilt", "left_upper_lid", "right_upper_lid")
+# Of those, the angles a lid covers a pupil by: upper lids, then eye tilts, in
+# EYE_NAMES order; a body reads them every physics step.
+LID_SENSORS = tuple(f"{joint}_q" for joint in ("left_upper_lid", "right_upper_lid",
+                                               "left_eye_tilt", "right_eye_tilt"))
 
 DEFAULT_PHYSICS_DT = 0.002
 DEFAULT_EYE_CONTACT_DEG = 5.0  # the "cone of gaze" people accept as eye contact is

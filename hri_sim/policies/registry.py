@@ -7,7 +7,6 @@ a GazePolicy (an object with ``name`` and ``decide(belief, steps)``).
 
 from __future__ import annotations
 
-import importlib
 from functools import lru_cache
 from typing import Callable
 
@@ -15,9 +14,9 @@ from controllers.eye_contact import make_mpc
 from controllers.policies import (Always, Aversion, AwareMPC, GazePolicy, Never, PolicyContext,
                                   PolicyError, RandomGaze, Reciprocate)
 from controllers.policies.base import POLICY_FAILURES, ended_the_run
+from hri_sim.infra.user_code import describe_failure, load_factory
 from hri_sim.policies.learned import is_learned, make_learned, read_description
 from hri_sim.policies.planning import Planner
-from hri_sim.infra.errors import first_line
 
 DEFAULT_POLICY = "mpc"
 
@@ -99,24 +98,14 @@ def resolve_factory(spec: str) -> Callable[[PolicyContext], GazePolicy]:
     if ":" not in spec:
         raise PolicyError(f"policy: unknown policy {spec!r} (built-ins: {', '.join(BUILTINS)}; "
                           f"or learned:DIR, or package.module:factory)")
-    module_name, _, attr = spec.partition(":")
-    if not module_name or not attr:
-        raise PolicyError(f"policy {spec}: expected package.module:factory")
-    try:
-        module = importlib.import_module(module_name)
-    except POLICY_FAILURES as exc:  # an import runs user code
-        raise PolicyError(f"policy {spec}: cannot import {module_name} ({_failure(exc)})") from None
-    factory = getattr(module, attr, None)
-    if factory is None or not callable(factory):
-        raise PolicyError(f"policy {spec}: {module_name} has no callable {attr}")
-    return factory
+    return load_factory(spec, "policy", PolicyError, describe=_failure)
 
 
 def _failure(exc: BaseException) -> str:
     """A failure of user code in a few words: its type and first line (and, for a
     SystemExit, that it does not end the run)."""
     why = ended_the_run(exc)
-    return f"{type(exc).__name__}: {first_line(exc, 'no message')}" + (f"; {why}" if why else "")
+    return describe_failure(exc) + (f"; {why}" if why else "")
 
 
 def make_policy(spec: str, context: PolicyContext) -> GazePolicy:

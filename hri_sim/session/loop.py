@@ -130,8 +130,7 @@ def run_session(config: SessionConfig, body: Embodiment | None = None,
         result.perceiver_stats = parts.perceiver.stats()
         result.perception_frames = parts.perceiver.frames_kept
         result.perception_series = parts.perceiver.series()
-        if hasattr(parts.body, "stats"):
-            result.body_stats, result.body_series = parts.body.stats(), parts.body.series()
+        result.body_stats, result.body_series = parts.body.stats(), parts.body.series()
         if recorder is not None:
             recorder.drain()        # the frames still being rendered belong to the session
         # The session's time: through its last rendered frame; writing the recording's
