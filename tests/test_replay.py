@@ -29,18 +29,47 @@ def test_goal_inference_matches_the_documented_goal(path):
     assert infer_goal(read_original_log(path)) == DOCUMENTED_GOALS[path.stem]
 
 
-@pytest.mark.parametrize("backend", ["exact", "miqp"])
 @pytest.mark.parametrize("path", REGULAR_LOGS, ids=lambda p: p.stem)
-def test_every_logged_decision_is_reproduced(path, backend):
+def test_every_logged_decision_is_reproduced(path):
+    log = read_original_log(path)
+    goal = DOCUMENTED_GOALS[path.stem]
+    result = replay_log(log, make_mpc(model_for(goal), "exact"), goal)
+    assert result.decisions == len(log) - 3
+    assert result.mismatched_rows == []
+
+
+#: The MIQP replays every second plan of each log (the odd ones in every other log):
+#: SCIP takes 0.2-0.5 s a solve, so all 12 logs in full were 6 CPU minutes of the suite.
+#: With the exact backend reproducing every decision above and the backends agreeing
+#: on 400 random states (test_eye_contact_miqp), half of each log's plans still tie
+#: the MIQP to the 2016 decisions in every session.
+MIQP_EVERY = 2
+
+
+@pytest.mark.parametrize("index, path", list(enumerate(REGULAR_LOGS)),
+                         ids=[p.stem for p in REGULAR_LOGS])
+def test_the_miqp_reproduces_every_second_logged_plan(index, path):
     log = read_original_log(path)
     goal = DOCUMENTED_GOALS[path.stem]
     # No wall-clock limit for the MIQP: this checks decisions, not speed, so SCIP
     # proves every optimum however loaded the machine is.
-    model = model_for(goal)
-    mpc = MIQPMPC(model, time_limit_s=None) if backend == "miqp" else make_mpc(model, backend)
-    result = replay_log(log, mpc, goal)
-    assert result.decisions == len(log) - 3
+    first = index % MIQP_EVERY
+    result = replay_log(log, MIQPMPC(model_for(goal), time_limit_s=None), goal,
+                        every=MIQP_EVERY, first=first)
+    plans = range(3 * (1 + first), len(log), 3 * MIQP_EVERY)
+    assert result.decisions == sum(min(3, len(log) - i) for i in plans) > 0
     assert result.mismatched_rows == []
+
+
+def test_a_sample_of_plans_is_the_same_decisions_as_the_whole_replay():
+    log = read_original_log(REGULAR_LOGS[0])
+    mpc = make_mpc(model_for("awkward"), "exact")
+    whole = replay_log(log, mpc, "awkward")
+    halves = [replay_log(log, mpc, "awkward", every=2, first=f) for f in (0, 1)]
+    assert sum(h.decisions for h in halves) == whole.decisions
+    assert sum(h.agreed for h in halves) == whole.agreed
+    with pytest.raises(ValueError, match="0 <= first < every"):
+        replay_log(log, mpc, "awkward", every=2, first=2)
 
 
 def test_the_tuning_log_is_mostly_but_not_fully_reproduced():

@@ -43,11 +43,20 @@ class ReplayResult:
         return self.agreed / self.decisions if self.decisions else float("nan")
 
 
-def replay_log(log: OriginalLog, mpc: EyeContactMPC, goal: str) -> ReplayResult:
-    """Compare the MPC's decisions with the logged ones, solve by solve."""
+def replay_log(log: OriginalLog, mpc: EyeContactMPC, goal: str, every: int = 1,
+               first: int = 0) -> ReplayResult:
+    """Compare the MPC's decisions with the logged ones, solve by solve.
+
+    Each solve starts from the logged state before it, so the solves are independent:
+    ``every``/``first`` replay the plans first, first + every, … alone (a sample of a
+    log, for a slow backend), and every plan by default.
+    """
+    if every < 1 or not 0 <= first < every:
+        raise ValueError(f"replay_log: expected every >= 1 and 0 <= first < every, "
+                         f"got every={every}, first={first}")
     M = mpc.model.control_horizon
     result = ReplayResult(goal=goal)
-    for i in range(M, len(log), M):
+    for i in range(M * (1 + first), len(log), M * every):
         plan = mpc.solve(SolveInput.from_state(state_at(log, i - 1)))
         result.solve_ms.append(plan.solve_ms)
         for k, decided in enumerate(plan.robot_gaze[:M]):
