@@ -97,6 +97,35 @@ def test_the_same_seed_gives_the_same_model(tmp_path):
     assert not all(np.array_equal(a[k], c[k]) for k in a)       # the seed matters
 
 
+@pytest.mark.parametrize("population", [False, True], ids=["one_person", "population"])
+def test_the_batched_environment_trains_the_model_separate_environments_train(tmp_path,
+                                                                              population):
+    """train --kinematic steps one numpy batch (hri_sim.learning.vector.BatchVecEnv); it
+    gives Stable-Baselines3 the numbers DummyVecEnv over EyeContact-v1 gives, so the
+    same seed trains the same model, bit for bit, and the same learning curve."""
+    from hri_sim.learning.training import TrainingPlan, make_vec_env, train
+    from hri_sim.learning.vector import BatchVecEnv
+    from hri_sim.participants.markov import HumanTraits
+
+    def draw(rng):
+        away, back = rng.lognormal(np.log(0.2), 0.35, 2)
+        return HumanTraits(look_away_rate=float(away), look_back_rate=float(back))
+    draw_person = draw if population else None
+    plan = TrainingPlan(steps=1024, envs=2, seconds=10.0, seed=4,
+                        population="drawn" if population else None)
+    assert isinstance(make_vec_env(plan, draw_person), BatchVecEnv)     # the default
+    results = []
+    for name, batched in (("batched", True), ("separate", False)):
+        (tmp_path / name).mkdir()
+        train(plan, tmp_path / name, draw_person, batched=batched)
+        results.append((parameters(tmp_path / name),
+                        [row.split(",")[:2] for row in
+                         (tmp_path / name / "curve.csv").read_text().splitlines()]))
+    (a, curve_a), (b, curve_b) = results
+    assert all(np.array_equal(a[k], b[k]) for k in a)
+    assert curve_a == curve_b and len(curve_a) > 30
+
+
 def one_line_exit_2(run, *fragments):
     assert run.returncode == 2, (run.returncode, run.stderr)
     assert len(run.stderr.strip().splitlines()) == 1, run.stderr

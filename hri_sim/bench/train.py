@@ -1,5 +1,6 @@
 """``hri-sim bench train``: a PPO run on the kinematic environment (how long until its
-return is within 2 % of its final one), and the environment's own steps per second.
+return is within 2 % of its final one), and the environment's own steps per second,
+separate environments and the numpy batch (hri_sim.envs.batch).
 
 Timed here, never in tests. CPU time is reported beside the wall time: on a shared
 machine the wall time grows with the other jobs, the CPU time does not.
@@ -22,13 +23,15 @@ from hri_sim.learning.training import TrainingPlan, read_curve, require_learning
 WITHIN = 0.02
 
 
-def env_steps_per_second(steps: int, envs: int, kinematic: bool = True) -> tuple[float, float]:
+def env_steps_per_second(steps: int, envs: int, kinematic: bool = True,
+                         batched: bool = False) -> tuple[float, float]:
     """(steps/s by wall, by CPU) of ``envs`` environments stepped together in one process
-    (Stable-Baselines3's DummyVecEnv) with random actions."""
-    from stable_baselines3.common.vec_env import DummyVecEnv
-    from hri_sim.learning.training import make_env
+    with random actions, through Stable-Baselines3's vector interface, as training steps
+    them: ``envs`` EyeContact-v1 (DummyVecEnv) or, ``batched``, one numpy batch of them
+    (hri_sim.learning.vector.BatchVecEnv)."""
+    from hri_sim.learning.training import make_vec_env
     plan = TrainingPlan(kinematic=kinematic, envs=envs)
-    venv = DummyVecEnv([lambda i=i: make_env(plan, i, None) for i in range(envs)])
+    venv = make_vec_env(plan, None, batched=batched)
     venv.seed(0)
     venv.reset()
     actions = np.random.default_rng(0).integers(0, 2, (steps // envs + 1, envs))
@@ -55,9 +58,10 @@ def run(steps: int = 300_000, seed: int = 0, goal: str = "connection", env_steps
         out=print) -> dict:
     require_learning()
     out(f"machine: {describe_machine()}")
-    for envs in (1, 4):
-        wall, cpu = env_steps_per_second(env_steps, envs)
-        out(f"env (kinematic, {envs} in one process): {wall:,.0f} steps/s wall, "
+    for envs, batched in ((1, False), (4, False), (4, True), (16, True), (64, True)):
+        wall, cpu = env_steps_per_second(env_steps, envs, batched=batched)
+        kind = "one numpy batch" if batched else "separate environments"
+        out(f"env (kinematic, {envs}, {kind}): {wall:,.0f} steps/s wall, "
             f"{cpu:,.0f} steps/s CPU")
     wall, cpu = env_steps_per_second(max(600, env_steps // 20), 1, kinematic=False)
     out(f"env (physics, 1): {wall:,.0f} steps/s wall, {cpu:,.0f} steps/s CPU")
@@ -68,7 +72,7 @@ def run(steps: int = 300_000, seed: int = 0, goal: str = "connection", env_steps
         wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         curve = read_curve(Path(tmp) / "curve.csv")
     reached = time_to_final(curve)
-    out(f"ppo {goal}, {steps} steps, 4 kinematic envs, seed {seed}: wall {wall:.0f} s, "
+    out(f"ppo {goal}, {steps} steps, 4 kinematic envs (one batch), seed {seed}: wall {wall:.0f} s, "
         f"CPU {cpu:.0f} s, {steps / wall:,.0f} steps/s; final realised cost "
         f"{reached['final_realised_cost']:.0f}; within {100 * WITHIN:g} % of it after "
         f"{reached['steps']} steps, {reached['wall_s']:.0f} s wall, {reached['cpu_s']:.0f} s CPU")

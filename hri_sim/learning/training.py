@@ -2,8 +2,10 @@
 
 The agent is a stock one (``MlpPolicy``, the algorithm's default hyperparameters, on
 the CPU) on ``hri_sim/EyeContact-v1`` with the normalised observation (so no
-VecNormalize is needed), ``envs`` copies in one process (DummyVecEnv; a kinematic
-step is cheaper than a process hop). PPO collects min(2048, steps / envs, rounded up to
+VecNormalize is needed), ``envs`` copies in one process: kinematic, as one numpy
+batch (hri_sim.envs.batch, through hri_sim.learning.vector.BatchVecEnv: the same
+sessions, observations and rewards as separate environments, to the bit); with
+physics, DummyVecEnv (a step is cheaper than a process hop). PPO collects min(2048, steps / envs, rounded up to
 64) steps per environment a rollout, so a run of a few thousand steps is a whole rollout; at 2048
 (any run of 8192 steps or more with 4 environments) it is SB3's default.
 
@@ -118,6 +120,37 @@ def make_env(plan: TrainingPlan, index: int, draw_person: Callable | None):
     return People(env)
 
 
+def make_batch_env(plan: TrainingPlan, draw_person: Callable | None):
+    """The plan's ``envs`` kinematic environments as one batch (hri_sim.envs.batch): the
+    sessions of ``make_env``'s, environment i drawing its people from the same stream."""
+    from hri_sim.envs.batch import EyeContactBatchEnv
+    draw = None
+    if draw_person is not None:
+        rngs = [np.random.default_rng([plan.seed, i, 1]) for i in range(plan.envs)]
+
+        def draw(i: int):
+            return draw_person(rngs[i])
+    return EyeContactBatchEnv(plan.envs, observation=plan.observation, draw_person=draw,
+                              goal=plan.goal, seconds=plan.seconds, human=plan.human,
+                              seed=plan.seed)
+
+
+def make_vec_env(plan: TrainingPlan, draw_person: Callable | None, batched: bool | None = None):
+    """Stable-Baselines3's vector of the plan's environments: kinematic, the numpy batch
+    (hri_sim.learning.vector.BatchVecEnv: the same numbers as DummyVecEnv's, several
+    times faster); with physics, or ``batched=False``, ``envs`` EyeContact-v1 in one
+    process (DummyVecEnv; a step is cheaper than a process hop)."""
+    from stable_baselines3.common.vec_env import DummyVecEnv
+    if batched is None:
+        batched = plan.kinematic
+    if batched:
+        if not plan.kinematic:
+            raise InvalidInput("the batched environment is kinematic only")
+        from hri_sim.learning.vector import BatchVecEnv
+        return BatchVecEnv(make_batch_env(plan, draw_person))
+    return DummyVecEnv([lambda i=i: make_env(plan, i, draw_person) for i in range(plan.envs)])
+
+
 def versions() -> dict:
     """The versions of what trained the model."""
     out = {"python": platform.python_version()}
@@ -130,21 +163,21 @@ def versions() -> dict:
 
 
 def train(plan: TrainingPlan, folder: Path, draw_person: Callable | None = None,
-          on_progress: Callable[[int, int], None] | None = None) -> dict:
+          on_progress: Callable[[int, int], None] | None = None,
+          batched: bool | None = None) -> dict:
     """Train, writing ``folder``/model.zip, checkpoints/, curve.csv; returns policy.json's
     content (written by the caller with the figure). ``on_progress(done, total)`` after
-    every rollout or update."""
+    every rollout or update; ``batched``: make_vec_env's (default: kinematic, batched)."""
     require_learning()
     import stable_baselines3
     import torch
     from stable_baselines3.common.callbacks import BaseCallback, CallbackList, CheckpointCallback
     from stable_baselines3.common.utils import set_random_seed
-    from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor
+    from stable_baselines3.common.vec_env import VecMonitor
 
     torch.set_num_threads(1)
     set_random_seed(plan.seed)
-    venv = VecMonitor(DummyVecEnv([lambda i=i: make_env(plan, i, draw_person)
-                                   for i in range(plan.envs)]))
+    venv = VecMonitor(make_vec_env(plan, draw_person, batched))
     venv.seed(plan.seed)
     reward_scale = venv.get_attr("reward_scale")[0]
     options = {}
@@ -212,5 +245,5 @@ def read_curve(path: Path) -> list[tuple[int, float, float, float]]:
             for a, b, c, d in (line.split(",") for line in lines if line)]
 
 
-__all__ = ["TrainingPlan", "final_cost", "make_env", "read_curve", "require_learning", "train",
+__all__ = ["TrainingPlan", "final_cost", "make_batch_env", "make_env", "make_vec_env", "read_curve", "require_learning", "train",
            "versions"]

@@ -172,6 +172,26 @@ class BatchExactMPC:
         return plans
 
 
+def batch_plant_step(model: EyeContactModel, x: np.ndarray, prev_u: np.ndarray, d: np.ndarray,
+                     g: np.ndarray, h: np.ndarray
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """controllers.eye_contact.plant.plant_step for S sessions at once, to the bit: from
+    x (S, 2), the inputs of the step before prev_u (S, 5) and the durations d (S,), with
+    the robot's gaze g and the person's h (S,) of this step, the new (x, u, d, z)."""
+    previous = prev_u[:, 0]
+    switched = (previous != g).astype(np.int64)
+    d = previous * (d + model.dt)
+    z = model.m_z * x[:, 0] + model.b_z
+    u = np.column_stack([g, h, (g != h).astype(np.int64), (d >= z).astype(np.int64), switched])
+    # plant_step: (A x + B u) dt + x; A is diagonal and B's entries whole numbers, so the
+    # products and sums below are the matrix products' to the bit.
+    A, dt = model.A, model.dt
+    bu = u.astype(float) @ model.B.T
+    x = np.column_stack([(A[0, 0] * x[:, 0] + bu[:, 0]) * dt + x[:, 0],
+                         (A[1, 1] * x[:, 1] + bu[:, 1]) * dt + x[:, 1]])
+    return x, u, d, z
+
+
 def run_batch(model: EyeContactModel, gaze: np.ndarray | None = None, *,
               people: PeopleBatch | None = None) -> BatchResult:
     """Kinematic sessions of the MPC in the loop, one per row of ``gaze`` (S, K), or one
@@ -181,7 +201,6 @@ def run_batch(model: EyeContactModel, gaze: np.ndarray | None = None, *,
     S, K = gaze.shape if gaze is not None else people.draws.shape
     M, dt = model.control_horizon, model.dt
     mpc = BatchExactMPC(model)
-    A, B = model.A, model.B
     x = np.zeros((S, 2))
     prev_u = np.zeros((S, 5), dtype=np.int64)
     d = np.zeros(S)
@@ -197,16 +216,7 @@ def run_batch(model: EyeContactModel, gaze: np.ndarray | None = None, *,
             h = gaze[:, k].astype(np.int64)
         else:           # the person saw the decision of the step before
             h = people.looking if k == 0 else people.step(k, previous)
-        g = plan[:, k % M]
-        switched = (previous != g).astype(np.int64)
-        d = previous * (d + dt)
-        z = model.m_z * x[:, 0] + model.b_z
-        u = np.column_stack([g, h, (g != h).astype(np.int64), (d >= z).astype(np.int64), switched])
-        # plant_step: (A x + B u) dt + x; A is diagonal and B's entries whole numbers, so the
-        # products and sums below are the matrix products' to the bit.
-        bu = u.astype(float) @ B.T
-        x = np.column_stack([(A[0, 0] * x[:, 0] + bu[:, 0]) * dt + x[:, 0],
-                             (A[1, 1] * x[:, 1] + bu[:, 1]) * dt + x[:, 1]])
+        x, u, d, z = batch_plant_step(model, x, prev_u, d, plan[:, k % M], h)
         prev_u = u
         us[:, k], xs[:, k] = u, x
     return BatchResult(u=us, x=xs, dt=dt)
