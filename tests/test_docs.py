@@ -262,6 +262,12 @@ def _the_frame_is_the_size_shown(box, run, block):
     assert run.stdout.strip().splitlines()[-1] == "(%s, %s, %s)" % shown
 
 
+def _the_batch_is_the_size_shown(box, run, block):
+    n = int(re.search(r"EyeContactBatchEnv\((\d+)", block.text).group(1))
+    shown = re.search(r"# \((\d+), (\d+)\)", block.text).groups()
+    assert run.stdout.strip().splitlines()[-1] == f"({shown[0]}, {shown[1]}) [0, 1, 2] ({n},)"
+
+
 #: Every block that is run, with its shortening. The full sizes take minutes of CPU
 #: (a 48-participant physics study, 200 sessions per log in validate, 30 s runs of
 #: SCIP); these keep the whole file near a minute.
@@ -330,6 +336,9 @@ RUNS = (
         output_lines=1, exit_code=2, check=_the_robot_refusal_is_the_line_shown),
     Run("docs/environments.md", "import gymnasium", then="print(frame.shape)\n",
         check=_the_frame_is_the_size_shown),
+    Run("docs/environments.md", "from hri_sim.envs.batch import EyeContactBatchEnv",
+        then="print(obs.shape, info['session_seed'][:3].tolist(), rewards.shape)\n",
+        check=_the_batch_is_the_size_shown),
 )
 
 #: Python examples that are modules, run through the command of their page that uses
@@ -340,7 +349,7 @@ MODULES = {(run.page, first) for run in RUNS for first, _ in run.modules}
 MIN_RUNS = {"docs/getting-started.md": 1, "docs/sessions.md": 1, "docs/perception.md": 1,
             "docs/recordings.md": 1, "docs/studies.md": 1, "docs/power.md": 1, "docs/policies.md": 4,
             "docs/model.md": 1, "docs/logs.md": 1, "docs/participants.md": 2,
-            "docs/assist.md": 1, "docs/environments.md": 1, "docs/robots.md": 1,
+            "docs/assist.md": 1, "docs/environments.md": 2, "docs/robots.md": 1,
             "docs/motion.md": 1}
 
 
