@@ -91,6 +91,9 @@ class EyeContactBatchEnv(VectorEnv):
         # The stage cost where a session starts (80^2 for both goals), as EyeContact-v1's.
         self.reward_scale = float(err @ model.Q @ err) or 1.0
         self._draw_person = draw_person
+        self._Q, self._y_ref = model.Q, model.y_ref         # made once: properties build them
+        self._all = np.ones(self.num_envs, dtype=bool)      # every environment's info is set
+        self._all.flags.writeable = False
         low, high = self.space.bounds()
         self.single_observation_space = spaces.Box(low, high, dtype=np.float64)
         self.single_action_space = spaces.Discrete(2)
@@ -140,7 +143,7 @@ class EyeContactBatchEnv(VectorEnv):
         if self._k is None:
             raise gymnasium.error.ResetNeeded(f"{ENV_ID} batch: step() before reset()")
         g = np.asarray(actions)
-        if g.shape != (self.num_envs,) or not np.isin(g, (0, 1)).all():
+        if g.shape != (self.num_envs,) or not ((g == 0) | (g == 1)).all():
             raise InvalidInput(f"{ENV_ID} batch: actions: expected {self.num_envs} decisions "
                                f"0 or 1, got {actions!r}")
         g = g.astype(np.int64)
@@ -149,11 +152,11 @@ class EyeContactBatchEnv(VectorEnv):
         self.x, self.u, self.d, self.z = batch_plant_step(self.model, self.x, self.u, self.d, g, h)
         self._seen = g                      # a kinematic person sees the decision itself
         self._k = k + 1
-        err = self.x - self.model.y_ref
-        reward = -((err @ self.model.Q) * err).sum(axis=1) / self.reward_scale
+        err = self.x - self._y_ref
+        reward = -((err @ self._Q) * err).sum(axis=1) / self.reward_scale
         infos = {"human_gaze": h.copy(), "connection": self.x[:, 0].copy(),
                  "awkwardness": self.x[:, 1].copy()}
-        infos.update({f"_{name}": np.ones(self.num_envs, dtype=bool) for name in list(infos)})
+        infos.update({f"_{name}": self._all for name in list(infos)})
         obs = self._observation()
         truncated = np.full(self.num_envs, self._k >= self.steps)
         if self._k >= self.steps:
