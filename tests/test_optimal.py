@@ -95,16 +95,40 @@ def test_the_same_seed_gives_the_same_optimal_session():
     assert a["realised_cost"] == b["realised_cost"] and a["switches_per_min"] == b["switches_per_min"]
 
 
+#: A person who responds to the robot (hri_sim.participants: ``reactive``), per second:
+#: looks away more and back less while the robot looks at them.
+REACTIVE = (("away_rate_robot_looking", 0.6), ("away_rate_robot_away", 0.15),
+            ("back_rate_robot_looking", 0.1), ("back_rate_robot_away", 0.45))
+
+
+def test_a_reactive_participants_optimum_is_computed_for_their_four_probabilities():
+    config = SessionConfig(goal="connection", seconds=10, seed=2, kinematic=True, policy="optimal",
+                           participant="reactive", participant_parameters=REACTIVE)
+    model = config.model()
+    from hri_sim.session.builder import policy_context
+    person = make_policy("optimal", policy_context(config, model, np.random.default_rng(0))
+                         ).tables.person
+    rates = dict(REACTIVE)
+    # Indexed by the robot's gaze of the step before: (not looked at, looked at).
+    assert person.p_away == pytest.approx((rates["away_rate_robot_away"] * model.dt,
+                                           rates["away_rate_robot_looking"] * model.dt), rel=1e-12)
+    assert person.p_back == pytest.approx((rates["back_rate_robot_away"] * model.dt,
+                                           rates["back_rate_robot_looking"] * model.dt), rel=1e-12)
+
+
 OTHERS = ("mpc", "mpc-aware", "reciprocate", "aversion", "random", "always", "never")
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("participant", ["markov", "reactive"])
 @pytest.mark.parametrize("goal", ["connection", "awkward"])
-def test_on_the_same_participants_no_policy_costs_less_than_the_optimum(goal):
+def test_on_the_same_participants_no_policy_costs_less_than_the_optimum(goal, participant):
+    person = {} if participant == "markov" else dict(participant=participant,
+                                                     participant_parameters=REACTIVE)
     costs = {}
     for policy in ("optimal",) + OTHERS:
         costs[policy] = np.mean([run_session(SessionConfig(
-            goal=goal, seconds=60, seed=seed, kinematic=True, policy=policy)).summary()
+            goal=goal, seconds=60, seed=seed, kinematic=True, policy=policy, **person)).summary()
             ["realised_cost"] for seed in range(8)])
     assert all(costs["optimal"] <= costs[p] for p in OTHERS), costs
 

@@ -35,7 +35,10 @@ from study.policy_figure import policies_figure  # noqa: E402
 
 
 def rows_of(folder: Path) -> list[dict]:
-    return [json.loads(p.read_text()) for p in sorted((folder / "participants").glob("*.json"))]
+    """A study's rows, each with its policy by name (a learned policy's row holds its spec
+    in ``policy``, its name in ``policy_name``), as the study's own analysis has them."""
+    rows = [json.loads(p.read_text()) for p in sorted((folder / "participants").glob("*.json"))]
+    return [{**r, "policy": r.get("policy_name") or r["policy"]} for r in rows]
 
 
 def main(argv=None) -> int:
