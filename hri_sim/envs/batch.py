@@ -106,9 +106,10 @@ class EyeContactBatchEnv(VectorEnv):
     # -- Gymnasium -----------------------------------------------------------------
     def reset(self, *, seed: int | list[int | None] | None = None, options: dict | None = None):
         """seed: an int s seeds environment i with s + i (Gymnasium's convention), a list
-        one seed each; None on the first reset is the config's seed, as for one
-        environment, and later draws each session seed from the environment's own
-        ``np_random``. options: ``{"human": [HumanTraits, ...]}`` one person each."""
+        one seed each. None: on the first reset the config's seed + i (one environment
+        takes the config's seed; n copies of it would all run the same session), later
+        each session seed drawn from the environment's own ``np_random``, as one
+        environment draws it. options: ``{"human": [HumanTraits, ...]}`` one person each."""
         n = self.num_envs
         if seed is None or isinstance(seed, (int, np.integer)):
             seeds = [None if seed is None else int(seed) + i for i in range(n)]
