@@ -40,18 +40,20 @@ def prepare_output(out: Path, plan: PowerPlan, overwrite: bool) -> Path:
 
 
 def run_power(plan: PowerPlan, out: Path, workers: int = 1, engine: str = "local",
-              progress: bool = True) -> tuple:
+              progress: bool = True, ray_address: str | None = None) -> tuple:
     """The pool's values (arms, pool) and every replicate study's result, running what is
-    not yet in ``out``."""
-    values = _run_pool(plan, out, workers, engine, progress)
-    return values, _run_replicates(plan, values, out, workers, engine, progress)
+    not yet in ``out`` (ray_address: with engine "ray", the cluster; default
+    RAY_ADDRESS)."""
+    values = _run_pool(plan, out, workers, engine, progress, ray_address)
+    return values, _run_replicates(plan, values, out, workers, engine, progress, ray_address)
 
 
 def _warn(file: Path, problem: str) -> None:
     tell("power", f"warning: {file} {problem}; running it again")
 
 
-def _run_pool(plan: PowerPlan, out: Path, workers: int, engine: str, progress: bool):
+def _run_pool(plan: PowerPlan, out: Path, workers: int, engine: str, progress: bool,
+              ray_address: str | None = None):
     jobs = chunk_jobs(plan, pool_participants(plan))
     chunks, todo = {}, []
     for job in jobs:
@@ -77,7 +79,8 @@ def _run_pool(plan: PowerPlan, out: Path, workers: int, engine: str, progress: b
     from study.runner import _preload_physics, run_jobs
     try:
         run_jobs(run_chunk, todo, finished, engine=engine, workers=workers,
-                 preload=_preload_physics if path(plan) == "physics" else None)
+                 preload=_preload_physics if path(plan) == "physics" else None,
+                 ray_address=ray_address)
     finally:
         bar.close()
     return gather(plan, chunks)
@@ -110,7 +113,7 @@ def _read_replicates(file: Path, plan: PowerPlan, job: tuple) -> tuple[dict | No
 
 
 def _run_replicates(plan: PowerPlan, values, out: Path, workers: int, engine: str,
-                    progress: bool) -> list[dict]:
+                    progress: bool, ray_address: str | None = None) -> list[dict]:
     jobs = replicate_jobs(plan, values, replicate_draws(plan))
     results, todo = [], []
     for job in jobs:
@@ -137,7 +140,7 @@ def _run_replicates(plan: PowerPlan, values, out: Path, workers: int, engine: st
     from study.runner import run_jobs
     try:
         run_jobs(run_replicates, todo, finished, engine=engine,
-                 workers=workers if plan.test in CHUNKED_TESTS else 1)
+                 workers=workers if plan.test in CHUNKED_TESTS else 1, ray_address=ray_address)
     finally:
         bar.close()
     return results

@@ -18,7 +18,6 @@ resumed when every file in ``DIR/participants`` is a valid row of this design
 from __future__ import annotations
 
 import json
-import logging
 import math
 import os
 import re
@@ -28,13 +27,14 @@ from pathlib import Path
 
 from controllers.errors import InvalidInput
 from hri_sim.infra.atomic import write_json
-from hri_sim.infra.errors import SetupError
 from study.design import Arm, Participant, StudyDesign, participants
 
 ENGINES = ("local", "ray")
 
 
 RECORD_CHOICES = ("none", "first", "all")
+#: Where run_participant's recording path is in a study's job (its fourth argument).
+RECORDING_ARG = 3
 
 
 def run_participant(participant: dict, kinematic: bool,
@@ -240,12 +240,13 @@ def recording_paths(people: list[Participant], out: Path, record: str,
 
 def run_study(design: StudyDesign, out: Path, workers: int | None = None, engine: str = "local",
               progress: bool = True, record: str = "none", live: tuple[str, ...] = (),
-              realtime: bool = False) -> list[dict]:
+              realtime: bool = False, ray_address: str | None = None) -> list[dict]:
     """Run every session not yet finished; returns all rows in participant order, each
     participant's in the design's arm order (StudyDesign.arms).
 
     live: Rerun gRPC addresses (a viewer, a server) every recorded session also streams
-    to from the worker that runs it; realtime: recorded sessions at wall-clock pace."""
+    to from the worker that runs it; realtime: recorded sessions at wall-clock pace;
+    ray_address: with engine "ray", the cluster (default: RAY_ADDRESS)."""
     if engine not in ENGINES:
         raise InvalidInput(f"engine: expected one of {', '.join(ENGINES)}, got {engine!r}")
     people = participants(design)
@@ -272,7 +273,8 @@ def run_study(design: StudyDesign, out: Path, workers: int | None = None, engine
              design.session_options(*arm), *arm, tuple(live), realtime) for p, arm in todo]
     run_jobs(run_participant, jobs, finished, engine=engine, workers=workers or 1,
              preload=_preload_physics if not design.kinematic and not live else None,
-             context=_worker_context(live))
+             context=_worker_context(live), ray_address=ray_address, short=design.kinematic,
+             files=(RECORDING_ARG,))
     bar.close()
     return [rows[p.id, arm] for p in people for arm in arms]
 
@@ -296,7 +298,8 @@ def _preload_physics() -> None:
 
 
 def run_jobs(function, jobs: list[tuple], finished, engine: str = "local", workers: int = 1,
-             preload=None, context=None) -> None:
+             preload=None, context=None, ray_address: str | None = None, short: bool = False,
+             files: tuple[int, ...] = ()) -> None:
     """``function(*job)`` for every job, each result given to ``finished`` as it comes (in
     the order they finish): in this process (one worker), on local worker processes, or
     on a Ray cluster. The one place a run's jobs meet an engine (a study's sessions, a
@@ -305,13 +308,19 @@ def run_jobs(function, jobs: list[tuple], finished, engine: str = "local", worke
     preload: called once before local workers are forked (what they should inherit);
     context: the local workers' multiprocessing context (default: forked). A failure or
     an interrupt stops the running jobs; what finished before has been given to
-    ``finished``."""
+    ``finished``.
+
+    On Ray (study.ray_engine): ray_address is the cluster (default: RAY_ADDRESS);
+    short: the jobs are short, several run in one task; files: the positions in a job
+    of the output paths it writes, which the task returns and this process writes (no
+    folder is shared with the cluster's nodes). Locally, a job writes them itself."""
     if engine not in ENGINES:
         raise InvalidInput(f"engine: expected one of {', '.join(ENGINES)}, got {engine!r}")
     if not jobs:
         return
     if engine == "ray":
-        _run_on_ray(function, jobs, finished)
+        from study.ray_engine import run_on_ray
+        run_on_ray(function, jobs, finished, address=ray_address, short=short, files=files)
     elif workers == 1:
         for job in jobs:
             finished(function(*job))
@@ -332,27 +341,6 @@ def run_jobs(function, jobs: list[tuple], finished, engine: str = "local", worke
                 # and stop the running jobs now (each cleans up after itself).
                 stop_pool(pool)
                 raise
-
-
-def _run_on_ray(function, jobs: list[tuple], finished) -> None:
-    try:
-        import ray
-    except ImportError:
-        raise SetupError("--engine ray: Ray is not installed (pip install 'hri-sim[ray]')") from None
-    started_here = not ray.is_initialized()
-    if started_here:
-        # RAY_ADDRESS names a running cluster; without it Ray starts a local one.
-        ray.init(address=os.environ.get("RAY_ADDRESS"), log_to_driver=False,
-                 include_dashboard=False, logging_level=logging.WARNING)
-    try:
-        remote = ray.remote(function)
-        pending = [remote.remote(*job) for job in jobs]
-        while pending:
-            ready, pending = ray.wait(pending, num_returns=1)
-            finished(ray.get(ready[0]))
-    finally:
-        if started_here:
-            ray.shutdown()
 
 
 def default_workers() -> int:

@@ -31,7 +31,6 @@ models are validated.
 
 from __future__ import annotations
 
-import contextlib
 import math
 import zlib
 from dataclasses import dataclass
@@ -82,6 +81,12 @@ def simulate(job: Job) -> dict[str, list[float]]:
     people = PeopleBatch(hazards, [job.initially_looking] * len(hazards), list(job.seeds), job.steps)
     result = run_batch(model_for(job.goal), people=people)
     return {k: [float(v) for v in values] for k, values in session_statistics(result.u, DT).items()}
+
+
+def simulate_numbered(index: int, job: Job) -> tuple[int, dict[str, list[float]]]:
+    """simulate, with the job's place in the check's list (results arrive in the order
+    they finish)."""
+    return index, simulate(job)
 
 
 def session_statistics(u: np.ndarray, dt: float) -> dict[str, np.ndarray]:
@@ -361,17 +366,19 @@ def read_logs(paths, warn=print, models=("markov",)) -> tuple[list[tuple], int]:
 
 
 def validate_logs(logs, sessions: int, seed: int, workers: int | None = None,
-                  progress=None, models=("markov",)) -> dict:
+                  progress=None, models=("markov",), engine: str = "local",
+                  ray_address: str | None = None) -> dict:
     """The whole check: validate.json's content, plus ``simulated`` (every session's
-    statistics); ``progress(total, done)`` after every batch of sessions simulated."""
-    from concurrent.futures import ProcessPoolExecutor
+    statistics); ``progress(total, done)`` after every batch of sessions simulated. The
+    batches are jobs of study.runner.run_jobs (local workers or a Ray cluster at
+    ray_address), the result the same on any."""
 
     from hri_sim.original_logs.replay import infer_goal
     from hri_sim.participants.comparison import LogFits, compare
     from hri_sim.participants.fitting import log_transitions
     from hri_sim.participants.hazard import gaze_model
     from study.population import fit_population
-    from study.runner import default_workers
+    from study.runner import default_workers, run_jobs
     jobs, meta = [], []
     for name, log, fits in logs:
         goal = infer_goal(log)
@@ -384,16 +391,18 @@ def validate_logs(logs, sessions: int, seed: int, workers: int | None = None,
             jobs += make_jobs(name, goal, len(log), model, fits[model], others, sessions, seed, start)
         meta.append((name, log, goal, per_model))
     workers = min(workers or default_workers(), len(jobs))
-    results = []
-    with contextlib.ExitStack() as stack:
-        if workers == 1:
-            done = map(simulate, jobs)
-        else:
-            done = stack.enter_context(ProcessPoolExecutor(max_workers=workers)).map(simulate, jobs)
-        for result in done:
-            results.append(result)
-            if progress is not None:
-                progress(len(jobs), len(results))
+    results: list = [None] * len(jobs)
+    done = 0
+
+    def finished(numbered) -> None:
+        nonlocal done
+        index, result = numbered
+        results[index] = result
+        done += 1
+        if progress is not None:
+            progress(len(jobs), done)
+    run_jobs(simulate_numbered, list(enumerate(jobs)), finished, engine=engine, workers=workers,
+             ray_address=ray_address)
     simulated: dict[str, dict] = {}
     for job, result in zip(jobs, results):
         simulated.setdefault(job.log, {}).setdefault(job.model, {})[job.variant] = result

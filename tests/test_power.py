@@ -1,7 +1,7 @@
 """`hri-sim power` end to end, on real (kinematic) sessions: the pool is the study's
 own sessions, identical arms reject at alpha for every test, always against never
-always rejects, and the same seed gives the same power.json whatever the worker count,
-the engine, or an interruption."""
+always rejects, and the same seed gives the same power.json whatever the worker count
+or an interruption (the Ray engine: tests/test_ray_cluster.py)."""
 
 import json
 import os
@@ -133,13 +133,6 @@ def test_the_same_seed_gives_the_same_power_json_on_two_workers(reference, tmp_p
     run = in_process(*ARGS, "--workers", "2", "--out", str(tmp_path / "two"))
     assert run.returncode == 0, run.stderr
     assert (tmp_path / "two" / "power.json").read_bytes() == (out / "power.json").read_bytes()
-
-
-def test_the_same_seed_gives_the_same_power_json_on_ray(reference, tmp_path):
-    out, _ = reference
-    run = in_process(*ARGS, "--engine", "ray", "--out", str(tmp_path / "ray"))
-    assert run.returncode == 0, run.stderr
-    assert (tmp_path / "ray" / "power.json").read_bytes() == (out / "power.json").read_bytes()
 
 
 def test_another_seed_gives_another_result(reference, tmp_path):

@@ -1,4 +1,5 @@
-"""Simulated participant studies: design, engines, resumption, outputs, bad input."""
+"""Simulated participant studies: design, worker counts, resumption, outputs, bad input
+(the Ray engine: tests/test_ray_cluster.py)."""
 
 import csv
 import json
@@ -66,15 +67,6 @@ def test_results_are_the_same_whatever_the_worker_count(tmp_path):
     one = run_study(design, prepare_output(tmp_path / "one", design, False), workers=1, progress=False)
     two = run_study(design, prepare_output(tmp_path / "two", design, False), workers=2, progress=False)
     assert deterministic_rows(one) == deterministic_rows(two)
-
-
-def test_results_are_the_same_on_a_ray_cluster(tmp_path):
-    design = StudyDesign(participants=6, seed=2, kinematic=True, seconds=(20.0, 30.0))
-    local = run_study(design, prepare_output(tmp_path / "local", design, False), workers=2,
-                      progress=False)
-    on_ray = run_study(design, prepare_output(tmp_path / "ray", design, False), engine="ray",
-                       progress=False)
-    assert deterministic_rows(local) == deterministic_rows(on_ray)
 
 
 def test_a_killed_study_resumes_to_exactly_the_uninterrupted_results(tmp_path):

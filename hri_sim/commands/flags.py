@@ -253,6 +253,10 @@ def _flags() -> dict[str, tuple[tuple[str, ...], dict]]:
         "engine": (("--engine",), dict(choices=ENGINES, default="local",
                                        help="local processes, or a Ray cluster at RAY_ADDRESS "
                                             "(default: %(default)s)")),
+        "ray-address": (("--ray-address",), dict(
+            default=None, metavar="HOST:PORT",
+            help="--engine ray: the Ray cluster's head (default: RAY_ADDRESS; neither: a "
+                 "Ray of its own on this machine)")),
         # recordings
         "video": (("--video",), dict(action=argparse.BooleanOptionalAction, default=True,
                                      help="each camera recorded as an H.264 video stream "
@@ -311,6 +315,26 @@ def session_settings(args) -> dict:
     if hasattr(args, "human_rate"):
         settings["human"] = human_traits(args)
     return settings
+
+
+def check_engine(args) -> None:
+    """--engine and --ray-address, before any work: --ray-address acts only on the Ray
+    engine (one line otherwise), the Ray engine needs Ray installed, and a cluster's
+    address (the flag's or RAY_ADDRESS) must answer (study.ray_engine.check_reachable)."""
+    from hri_sim.commands.errors import UserError
+    if args.ray_address is not None and args.engine != "ray":
+        raise UserError("--ray-address: acts on --engine ray only; add --engine ray")
+    if args.engine == "ray":
+        import importlib.util
+        if importlib.util.find_spec("ray") is None:
+            from hri_sim.infra.errors import SetupError
+            from study.ray_engine import INSTALL
+            raise SetupError(f"--engine ray: Ray is not installed ({INSTALL})")
+        import os
+        from study.ray_engine import check_reachable
+        address = args.ray_address or os.environ.get("RAY_ADDRESS")
+        if address:
+            check_reachable(address)
 
 
 def human_traits(args):

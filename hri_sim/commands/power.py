@@ -3,13 +3,11 @@ test against N, from replicate studies of simulated participants."""
 
 from __future__ import annotations
 
-import importlib.util
 import json
 from pathlib import Path
 
 from controllers.eye_contact import model_for
 from hri_sim.commands import command_parser, flags
-from hri_sim.infra.errors import SetupError
 from hri_sim.infra.outputs import exclusive
 from hri_sim.infra.progress import stdout_kept_for_the_result, tell
 from hri_sim.policies.registry import BUILTINS, check_buildable
@@ -52,6 +50,7 @@ def add_parser(sub) -> None:
                         f"(participants, within), at least 2 x the largest N (default: "
                         f"{POOL_PER_LARGEST_N} x the largest N)")
     flags.add(p, "population", "seconds-range", "kinematic", "seed", "workers", "engine",
+              "ray-address",
               kinematic={"help": "sessions without physics (the paper's MPC then runs many "
                                  "sessions in lockstep)"},
               seed={"help": "the analysis's one seed (default: %(default)s)"})
@@ -86,13 +85,13 @@ def run(args) -> int:
         if plan.test == "mixed":
             from study.mixed_model import check_installed
             check_installed()
-        if args.engine == "ray" and importlib.util.find_spec("ray") is None:
-            raise SetupError("--engine ray: Ray is not installed (pip install 'hri-sim[ray]')")
+        flags.check_engine(args)
         out = args.out or Path("logs") / f"power-{args.seed}"
         with exclusive(out):
             out = prepare_output(out, plan, args.overwrite)
             values, results = run_power(plan, out, workers=args.workers or default_workers(),
-                                        engine=args.engine, progress=not args.quiet)
+                                        engine=args.engine, progress=not args.quiet,
+                                        ray_address=args.ray_address)
             document = write_outputs(plan, values, results, out)
         _print_result(document, args.json, print_result)
         tell("power", f"wrote {out}/power.json, power.png, power.svg, report.md")

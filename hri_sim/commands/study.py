@@ -44,7 +44,7 @@ def add_parser(sub) -> None:
     p = command_parser(sub, "study", __doc__)
     p.add_argument("--participants", type=flags.int_in(2, 1_000_000), default=48,
                    help="balanced over the conditions (default: %(default)s)")
-    flags.add(p, "conditions", "seconds-range", "seed", "workers", "engine",
+    flags.add(p, "conditions", "seconds-range", "seed", "workers", "engine", "ray-address",
               seed={"help": "the study's one seed (default: %(default)s)"})
     # The session options a researcher varies, the same for every participant (the
     # flags of `hri-sim session`).
@@ -136,6 +136,7 @@ def _run(args, print_result):
     """Everything but serving the recorded sessions afterwards; returns the stream that
     keeps this process's server up (or None)."""
     check_viewer_flags(args)
+    flags.check_engine(args)
     request = viewer_request(args)
     conditions = tuple(c.strip() for c in args.conditions.split(",") if c.strip())
     policies = ("mpc",) if args.policies is None else check_policy_list(args.policies)
@@ -186,7 +187,7 @@ def _write_study(args, design, request, out: Path, gathered: Path | None, condit
     out = prepare_output(out, design, args.overwrite)
     rows = run_study(design, out, workers=args.workers or default_workers(), engine=args.engine,
                      progress=not args.quiet, record=args.record, live=urls,
-                     realtime=request.realtime is True)
+                     realtime=request.realtime is True, ray_address=args.ray_address)
     summary = write_outputs(design, rows, out)
     if gathered is not None:
         paths = [Path(p) for p in recording_paths(participants(design), out, args.record,

@@ -34,7 +34,7 @@ def add_parser(sub) -> None:
     p.add_argument("--model", choices=(*MODELS, "all"), default="markov",
                    help="the participant model(s) the logs are checked against, side by side "
                         "(default: %(default)s)")
-    flags.add(p, "seed", "workers", seed={"help": "the one seed of the check (default: "
+    flags.add(p, "seed", "workers", "engine", "ray-address", seed={"help": "the one seed of the check (default: "
                                                   "%(default)s)"})
     p.add_argument("--json", action="store_true",
                    help="print validate.json's content as one JSON object instead of the table")
@@ -47,6 +47,7 @@ def run(args) -> int:
 
 
     t0 = time.perf_counter()
+    flags.check_engine(args)
     models = list(MODELS) if args.model == "all" else [args.model]
     logs, failed = read_logs(args.files, warn=lambda m: tell("validate", m), models=models)
     out = ensure_output_dir(args.out)
@@ -55,7 +56,7 @@ def run(args) -> int:
             bar.total = total
             bar.update(done - bar.n)
         result = validate_logs(logs, args.sessions, args.seed, args.workers, progress=progress,
-                               models=models)
+                               models=models, engine=args.engine, ray_address=args.ray_address)
     figure = validation_figure(result["logs"], result["simulated"], args.sessions)
     document = {k: v for k, v in result.items() if k != "simulated"}
     report = "# The simulation against the 2016 logs\n\n" + "\n\n".join(result["verdict"]) + "\n"
