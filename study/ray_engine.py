@@ -61,7 +61,7 @@ def run_on_ray(function, jobs: list[tuple], finished, address: str | None = None
     for the run); short: the jobs are short, several run in one task (batch_size);
     files: the positions in a job of output paths (a path or None): the task writes
     them on its node, the driver writes their bytes to the job's path."""
-    ray = _import_ray()
+    ray = import_ray()
     started_here = not ray.is_initialized()
     if started_here:
         connect(ray, address)
@@ -143,7 +143,8 @@ def _cluster_cpus(ray) -> int:
     return int(ray.cluster_resources().get("CPU", 1))
 
 
-def _import_ray():
+def import_ray():
+    """Ray, or one line on how to install it."""
     try:
         import ray
     except ImportError:

@@ -173,6 +173,24 @@ def test_an_address_nothing_answers_at_is_one_line_before_any_output(tmp_path, h
     assert not (tmp_path / "out").exists()
 
 
+def test_the_ray_engine_without_ray_installed_is_one_line(tmp_path, monkeypatch):
+    monkeypatch.setitem(sys.modules, "ray", None)         # `import ray` fails as if absent
+    run = in_process(*STUDY, "--engine", "ray", "--out", str(tmp_path / "out"))
+    assert run.returncode == 2
+    assert run.stderr.strip().splitlines() == [
+        "hri-sim study: error: --engine ray: Ray is not installed (pip install "
+        "'hri-sim[ray]')"], run.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_ray_address_without_the_ray_engine_is_refused(tmp_path):
+    run = in_process(*STUDY, "--ray-address", "127.0.0.1:1", "--out", str(tmp_path / "out"))
+    assert run.returncode == 2
+    assert run.stderr.strip().splitlines() == [
+        "hri-sim study: error: --ray-address: acts on --engine ray only; add --engine ray"]
+    assert not (tmp_path / "out").exists()
+
+
 def test_a_worker_node_killed_mid_study_changes_nothing(cluster, tmp_path):
     """The raylet of the worker node is killed by PID once the study's first results
     are in (its other tasks are running or queued); Ray runs them again on the head and

@@ -2,10 +2,18 @@
 
 Also reported: the CPU time of the study (this process and its workers), which
 on a shared machine varies far less with the other work running than the wall.
+
+``--engine ray``: the same study on the local engine and on a Ray cluster of the same
+cores, the wall times' ratio and Ray's cost per task. Without ``--ray-address`` the
+cluster is two nodes on this machine (hri_sim.bench.local_cluster), each with half the
+workers' CPUs, so that the comparison is on the same cores. The driver joins the
+cluster before the clock starts (joining is paid once a run, not per task), and the
+nodes' Ray workers are warmed by a first, untimed study of the same kind.
 """
 
 from __future__ import annotations
 
+import logging
 import tempfile
 import time
 from pathlib import Path
@@ -16,7 +24,10 @@ from hri_sim.bench.machine import cpu_seconds, describe_machine
 
 
 def run(participants: int = 48, kinematic: bool = False, workers: int | None = None,
-        policies: tuple[str, ...] = ("mpc",), out=print) -> dict:
+        policies: tuple[str, ...] = ("mpc",), out=print, engine: str = "local",
+        ray_address: str | None = None) -> dict:
+    if engine == "ray":
+        return compare_engines(participants, kinematic, workers, policies, out, ray_address)
     from study.design import StudyDesign
     from study.outputs import write_outputs
     from study.runner import default_workers, prepare_output, run_study
@@ -42,3 +53,74 @@ def run(participants: int = 48, kinematic: bool = False, workers: int | None = N
     out(f"CPU: {cpu:.1f} s (this process and its workers; {cpu / workers:.1f} s a worker)")
     return {"wall_s": wall, "session_median_s": float(np.median(sessions)), "cpu_s": cpu}
 
+
+
+#: Empty tasks timed for Ray's cost per task: enough for their mean to be steady
+#: to a fraction of a millisecond on a quiet machine.
+EMPTY_TASKS = 500
+
+
+def _timed_study(design, workers: int, engine: str) -> tuple[float, list[dict]]:
+    """Wall seconds of the study's sessions and outputs, in a fresh folder."""
+    from study.outputs import write_outputs
+    from study.runner import prepare_output, run_study
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        folder = prepare_output(Path(tmp) / "study", design, overwrite=False)
+        rows = run_study(design, folder, workers=workers, engine=engine, progress=False)
+        write_outputs(design, rows, folder)
+        return time.perf_counter() - t0, rows
+
+
+def compare_engines(participants: int, kinematic: bool, workers: int | None,
+                    policies: tuple[str, ...], out, ray_address: str | None) -> dict:
+    """The study on the local engine, then on Ray: walls, their ratio, and Ray's cost
+    per task, measured apart: EMPTY_TASKS tasks that do nothing but report the node's
+    version, their wall x the CPUs / their number (what a task costs a CPU: scheduling,
+    a worker's round trip, the object store)."""
+    import contextlib
+
+    import ray
+
+    from hri_sim.bench.local_cluster import LocalCluster
+    from study.design import StudyDesign
+    from study.ray_engine import batch_size, check_versions, node_version
+    from study.runner import default_workers
+    workers = workers or default_workers()
+    design = StudyDesign(participants=participants, kinematic=kinematic, policies=policies)
+    sessions = participants * len(policies)
+    out(f"machine: {describe_machine()}")
+    out(f"study of {participants} participants x {len(policies)} policies, 60-90 s sessions, "
+        f"{'kinematic' if kinematic else 'physics'}, no recordings")
+    local, _ = _timed_study(design, workers, "local")
+    out(f"local engine, {workers} workers: wall {local:.2f} s")
+    with contextlib.ExitStack() as stack:
+        if ray_address is None:
+            nodes = 2 if workers >= 2 else 1
+            cluster = stack.enter_context(LocalCluster(nodes=nodes, cpus=max(1, workers // nodes)))
+            ray_address, where = cluster.address, (f"a local cluster of {nodes} nodes x "
+                                                   f"{max(1, workers // nodes)} CPUs")
+        else:
+            where = f"the cluster at {ray_address}"
+        t0 = time.perf_counter()
+        ray.init(address=ray_address, log_to_driver=False, include_dashboard=False,
+                 logging_level=logging.WARNING)
+        stack.callback(ray.shutdown)
+        check_versions(ray)
+        joined = time.perf_counter() - t0
+        cpus = int(ray.cluster_resources().get("CPU", 1))
+        _timed_study(StudyDesign(participants=2 * cpus, kinematic=kinematic, policies=policies,
+                                 seed=1), workers, "ray")         # the workers warmed
+        wall, _ = _timed_study(design, workers, "ray")
+        empty = ray.remote(node_version)
+        t0 = time.perf_counter()
+        ray.get([empty.remote() for _ in range(EMPTY_TASKS)])
+        overhead_ms = (time.perf_counter() - t0) * cpus / EMPTY_TASKS * 1e3
+    tasks = -(-sessions // batch_size(sessions, cpus)) if kinematic else sessions
+    out(f"Ray on {where} ({cpus} CPUs): joined in {joined:.2f} s (not timed below); "
+        f"wall {wall:.2f} s, {tasks} tasks")
+    out(f"ratio Ray / local: {wall / local:.3f}; Ray's cost per task: {overhead_ms:.1f} ms "
+        f"({EMPTY_TASKS} empty tasks), {overhead_ms * tasks / cpus / 1e3:.2f} s of this "
+        f"study's wall")
+    return {"local_wall_s": local, "ray_wall_s": wall, "ratio": wall / local,
+            "tasks": tasks, "overhead_ms_per_task": overhead_ms, "joined_s": joined}

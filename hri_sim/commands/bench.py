@@ -45,8 +45,10 @@ def _bench_study(args) -> int:
     from hri_sim.infra.progress import stdout_kept_for_the_result
     from hri_sim.policies.registry import check_policy_list
     with stdout_kept_for_the_result() as print_result:   # the policies are user code
+        flags.check_engine(args)
         study.run(participants=args.participants, kinematic=args.kinematic, workers=args.workers,
-                  policies=check_policy_list(args.policies), out=print_result)
+                  policies=check_policy_list(args.policies), out=print_result,
+                  engine=args.engine, ray_address=args.ray_address)
     return 0
 
 
@@ -150,7 +152,11 @@ def add_parser(sub) -> None:
     st = targets.add_parser("study", help="wall time of a whole study without recordings")
     st.add_argument("--participants", type=flags.int_in(2, 100_000), default=48,
                     help="default: %(default)s")
-    flags.add(st, "kinematic", "workers", kinematic={"help": "sessions without physics"})
+    flags.add(st, "kinematic", "workers", "engine", "ray-address",
+              kinematic={"help": "sessions without physics"},
+              engine={"help": "local: the study on local workers; ray: on the local engine "
+                              "and on a Ray cluster of the same cores (two local nodes "
+                              "unless --ray-address), compared (default: %(default)s)"})
     st.add_argument("--policies", default="mpc", metavar="P1,P2,...",
                     help="gaze policies, paired within every participant (default: %(default)s)")
     st.set_defaults(run=_bench_study)

@@ -325,13 +325,10 @@ def check_engine(args) -> None:
     if args.ray_address is not None and args.engine != "ray":
         raise UserError("--ray-address: acts on --engine ray only; add --engine ray")
     if args.engine == "ray":
-        import importlib.util
-        if importlib.util.find_spec("ray") is None:
-            from hri_sim.infra.errors import SetupError
-            from study.ray_engine import INSTALL
-            raise SetupError(f"--engine ray: Ray is not installed ({INSTALL})")
         import os
-        from study.ray_engine import check_reachable
+
+        from study.ray_engine import check_reachable, import_ray
+        import_ray()
         address = args.ray_address or os.environ.get("RAY_ADDRESS")
         if address:
             check_reachable(address)
