@@ -72,6 +72,7 @@ nav:
   - Recordings: recordings.md
   - A simulated study: studies.md
   - Planning a study (power): power.md
+  - Studies on a cluster: cluster.md
   - Gaze policies: policies.md
   - The original logs: logs.md
   - Participants fitted to the logs: participants.md

@@ -60,7 +60,8 @@ def run_on_ray(function, jobs: list[tuple], finished, address: str | None = None
     address: the cluster (default: RAY_ADDRESS; neither: a Ray started on this machine
     for the run); short: the jobs are short, several run in one task (batch_size);
     files: the positions in a job of output paths (a path or None): the task writes
-    them on its node, the driver writes their bytes to the job's path."""
+    them on its node, the driver writes their bytes to the job's path. A process
+    already connected to Ray (ray.init) runs on that connection, and keeps it."""
     ray = import_ray()
     started_here = not ray.is_initialized()
     if started_here:

@@ -12,6 +12,7 @@ import sys
 import termios
 from pathlib import Path
 
+from hri_sim.infra import process_tree
 from tests.conftest import REPO
 
 
@@ -71,32 +72,12 @@ def read_until(proc: subprocess.Popen, pattern: str, count: int | None = None,
 
 def descendants(pid: int) -> set[int]:
     """Every process below ``pid`` (children, theirs, ...), from /proc."""
-    children: dict[int, list[int]] = {}
-    for entry in Path("/proc").iterdir():
-        if not entry.name.isdigit():
-            continue
-        try:
-            stat = (entry / "stat").read_text()
-        except OSError:
-            continue
-        ppid = int(stat.rsplit(")", 1)[1].split()[1])
-        children.setdefault(ppid, []).append(int(entry.name))
-    found, todo = set(), [pid]
-    while todo:
-        for child in children.get(todo.pop(), []):
-            if child not in found:
-                found.add(child)
-                todo.append(child)
-    return found
+    return process_tree.descendants(pid)
 
 
 def alive(pid: int) -> bool:
     """True while ``pid`` runs (a zombie, dead but not yet reaped, counts as gone)."""
-    try:
-        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
-    except OSError:
-        return False
-    return state != "Z"
+    return process_tree.running(pid)
 
 
 def wait_gone(pids: set[int], limit_s: float = 300.0) -> set[int]:

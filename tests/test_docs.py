@@ -285,6 +285,11 @@ RUNS = (
         "--seed 0 --out logs/study-0",
         shorten=(("--participants 48", "--participants 4"), ("--seconds 60-90", "--seconds 2-3")),
         check=_a_study("logs/study-0", 4, ("summary.json", "gaze.png", "report.md"))),
+    Run("docs/cluster.md",
+        ".venv/bin/hri-sim study --participants 48 --kinematic --engine ray --seed 0 "
+        "--out logs/study-ray",
+        shorten=(("--participants 48", "--participants 4 --seconds 2-3"),),
+        check=_a_study("logs/study-ray", 4, ("summary.json", "gaze.png", "report.md"))),
     Run("docs/power.md",
         ".venv/bin/hri-sim power --compare mpc --conditions connection,awkward --design between \\",
         shorten=(("--n 8,12,16,24,32,48,64,96", "--n 4,8"), ("--replicates 1000", "--replicates 20"),
@@ -341,7 +346,7 @@ MIN_RUNS = {"docs/getting-started.md": 1, "docs/sessions.md": 1, "docs/perceptio
             "docs/recordings.md": 1, "docs/studies.md": 1, "docs/power.md": 1, "docs/policies.md": 4,
             "docs/model.md": 1, "docs/logs.md": 1, "docs/participants.md": 2,
             "docs/assist.md": 1, "docs/environments.md": 1, "docs/robots.md": 1,
-            "docs/motion.md": 1}
+            "docs/motion.md": 1, "docs/cluster.md": 1}
 
 
 def _run_for(block: Block, runs=RUNS) -> Run | None:

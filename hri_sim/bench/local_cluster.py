@@ -27,6 +27,9 @@ import sys
 import tempfile
 from pathlib import Path
 
+from hri_sim.infra.process_tree import (command_line, cpu_seconds, descendants, name, pids,
+                                        running)
+
 #: What ``ray start --block`` prints once its node runs (Ray 2.x).
 STARTED = re.compile(rb"Ray runtime started")
 
@@ -124,23 +127,26 @@ class LocalCluster:
 
     def raylet_pid(self, node: int) -> int:
         """The PID of node ``node``'s raylet (a process below its ``ray start``)."""
-        for pid in _descendants(self.procs[node].pid):
-            if _name(pid) == "raylet":
+        for pid in descendants(self.procs[node].pid):
+            if name(pid) == "raylet":
                 return pid
         raise LookupError(f"node {node} has no raylet running")
 
     def processes(self) -> set[int]:
         """Every process of the cluster still running: its nodes' and all below them,
         and any other process whose command line names its temporary folder."""
-        pids = set()
+        found = set()
         for proc in self.procs:
             if proc.poll() is None:
-                pids.add(proc.pid)
-            pids |= _descendants(proc.pid)
-        for entry in Path("/proc").iterdir():
-            if entry.name.isdigit() and self.temp_dir in _command_line(int(entry.name)):
-                pids.add(int(entry.name))
-        return {pid for pid in pids if _running(pid)}
+                found.add(proc.pid)
+            found |= descendants(proc.pid)
+        found |= {pid for pid in pids() if self.temp_dir in command_line(pid)}
+        return {pid for pid in found if running(pid)}
+
+    def cpu_seconds(self) -> float:
+        """CPU seconds the cluster's running processes have used (with the children they
+        waited for): its daemons and its Ray workers."""
+        return sum(cpu_seconds(pid) for pid in self.processes())
 
     def stop(self) -> set[int]:
         """Every process of the cluster stopped by its PID (SIGKILL: a benchmark's or a
@@ -170,56 +176,14 @@ def threading_drain(stream, sink) -> None:
     threading.Thread(target=drain, daemon=True).start()
 
 
-def _stat(pid: int) -> list[str] | None:
-    try:
-        text = Path(f"/proc/{pid}/stat").read_text()
-    except OSError:
-        return None
-    return text.rsplit(")", 1)[1].split()
-
-
-def _running(pid: int) -> bool:
-    stat = _stat(pid)
-    return stat is not None and stat[0] != "Z"
-
-
-def _name(pid: int) -> str:
-    try:
-        return Path(f"/proc/{pid}/comm").read_text().strip()
-    except OSError:
-        return ""
-
-
-def _command_line(pid: int) -> str:
-    try:
-        return Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ").decode(
-            errors="replace")
-    except OSError:
-        return ""
-
-
-def _descendants(pid: int) -> set[int]:
-    children: dict[int, list[int]] = {}
-    for entry in Path("/proc").iterdir():
-        if entry.name.isdigit() and (stat := _stat(int(entry.name))) is not None:
-            children.setdefault(int(stat[1]), []).append(int(entry.name))
-    found, todo = set(), [pid]
-    while todo:
-        for child in children.get(todo.pop(), []):
-            if child not in found:
-                found.add(child)
-                todo.append(child)
-    return found
-
-
-def _wait_gone(pids: set[int], limit_s: float) -> set[int]:
+def _wait_gone(waiting: set[int], limit_s: float) -> set[int]:
     """Block until every pid has exited (pidfd events); returns those still running
     after ``limit_s``."""
     import select
     import time
     deadline = time.monotonic() + limit_s
     fds = []
-    for pid in pids:
+    for pid in waiting:
         try:
             fds.append(os.pidfd_open(pid))
         except ProcessLookupError:
@@ -230,4 +194,4 @@ def _wait_gone(pids: set[int], limit_s: float) -> set[int]:
     finally:
         for fd in fds:
             os.close(fd)
-    return {pid for pid in pids if _running(pid)}
+    return {pid for pid in waiting if running(pid)}

@@ -61,7 +61,8 @@ EMPTY_TASKS = 500
 
 
 def _timed_study(design, workers: int, engine: str) -> tuple[float, list[dict]]:
-    """Wall seconds of the study's sessions and outputs, in a fresh folder."""
+    """Wall seconds of the study's sessions and outputs, in a fresh folder (CPU: the
+    caller's to take)."""
     from study.outputs import write_outputs
     from study.runner import prepare_output, run_study
     with tempfile.TemporaryDirectory() as tmp:
@@ -92,8 +93,11 @@ def compare_engines(participants: int, kinematic: bool, workers: int | None,
     out(f"machine: {describe_machine()}")
     out(f"study of {participants} participants x {len(policies)} policies, 60-90 s sessions, "
         f"{'kinematic' if kinematic else 'physics'}, no recordings")
+    c0 = cpu_seconds()
     local, _ = _timed_study(design, workers, "local")
-    out(f"local engine, {workers} workers: wall {local:.2f} s")
+    local_cpu = cpu_seconds() - c0
+    out(f"local engine, {workers} workers: wall {local:.2f} s, CPU {local_cpu:.1f} s")
+    cluster = None
     with contextlib.ExitStack() as stack:
         if ray_address is None:
             nodes = 2 if workers >= 2 else 1
@@ -111,16 +115,23 @@ def compare_engines(participants: int, kinematic: bool, workers: int | None,
         cpus = int(ray.cluster_resources().get("CPU", 1))
         _timed_study(StudyDesign(participants=2 * cpus, kinematic=kinematic, policies=policies,
                                  seed=1), workers, "ray")         # the workers warmed
+        c0 = cpu_seconds() + (cluster.cpu_seconds() if cluster else 0.0)
         wall, _ = _timed_study(design, workers, "ray")
+        ray_cpu = cpu_seconds() + (cluster.cpu_seconds() if cluster else 0.0) - c0
         empty = ray.remote(node_version)
         t0 = time.perf_counter()
         ray.get([empty.remote() for _ in range(EMPTY_TASKS)])
         overhead_ms = (time.perf_counter() - t0) * cpus / EMPTY_TASKS * 1e3
     tasks = -(-sessions // batch_size(sessions, cpus)) if kinematic else sessions
+    cpu_text = f", CPU {ray_cpu:.1f} s (the driver and the nodes' processes)" if cluster else ""
     out(f"Ray on {where} ({cpus} CPUs): joined in {joined:.2f} s (not timed below); "
-        f"wall {wall:.2f} s, {tasks} tasks")
+        f"wall {wall:.2f} s{cpu_text}, {tasks} tasks")
+    if cluster:
+        out(f"CPU ratio Ray / local: {ray_cpu / local_cpu:.3f} (on a shared machine the wall "
+            f"ratio also holds the scheduler's shares: each node runs in a session of its own)")
     out(f"ratio Ray / local: {wall / local:.3f}; Ray's cost per task: {overhead_ms:.1f} ms "
         f"({EMPTY_TASKS} empty tasks), {overhead_ms * tasks / cpus / 1e3:.2f} s of this "
         f"study's wall")
     return {"local_wall_s": local, "ray_wall_s": wall, "ratio": wall / local,
+            "local_cpu_s": local_cpu, "ray_cpu_s": ray_cpu if cluster else None,
             "tasks": tasks, "overhead_ms_per_task": overhead_ms, "joined_s": joined}

@@ -11,6 +11,8 @@ figure files.
   cannot be closed.
 - ``randomness``: a seed or Generator, converted once; independent streams.
 - ``figure_files``: a figure written as PNG and SVG, atomically.
+- ``process_tree``: the processes below a process, from /proc (to stop what a run
+  started by PID).
 
 May import: ``controllers`` and nothing else of hri_sim (it is the bottom layer).
 """
