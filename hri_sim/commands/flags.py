@@ -251,8 +251,9 @@ def _flags() -> dict[str, tuple[tuple[str, ...], dict]]:
                  "semi-markov, reactive, reactive-semi-markov) they follow (default: "
                  "%(default)s)")),
         "engine": (("--engine",), dict(choices=ENGINES, default="local",
-                                       help="local processes, or a Ray cluster at RAY_ADDRESS "
-                                            "(default: %(default)s)")),
+                                       help="local processes, or a Ray cluster (--ray-address "
+                                            "or RAY_ADDRESS; docs/cluster.md) (default: "
+                                            "%(default)s)")),
         "ray-address": (("--ray-address",), dict(
             default=None, metavar="HOST:PORT",
             help="--engine ray: the Ray cluster's head (default: RAY_ADDRESS; neither: a "
