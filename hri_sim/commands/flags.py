@@ -251,8 +251,13 @@ def _flags() -> dict[str, tuple[tuple[str, ...], dict]]:
                  "semi-markov, reactive, reactive-semi-markov) they follow (default: "
                  "%(default)s)")),
         "engine": (("--engine",), dict(choices=ENGINES, default="local",
-                                       help="local processes, or a Ray cluster at RAY_ADDRESS "
-                                            "(default: %(default)s)")),
+                                       help="local processes, or a Ray cluster (--ray-address "
+                                            "or RAY_ADDRESS; docs/cluster.md) (default: "
+                                            "%(default)s)")),
+        "ray-address": (("--ray-address",), dict(
+            default=None, metavar="HOST:PORT",
+            help="--engine ray: the Ray cluster's head (default: RAY_ADDRESS; neither: a "
+                 "Ray of its own on this machine)")),
         # recordings
         "video": (("--video",), dict(action=argparse.BooleanOptionalAction, default=True,
                                      help="each camera recorded as an H.264 video stream "
@@ -311,6 +316,23 @@ def session_settings(args) -> dict:
     if hasattr(args, "human_rate"):
         settings["human"] = human_traits(args)
     return settings
+
+
+def check_engine(args) -> None:
+    """--engine and --ray-address, before any work: --ray-address acts only on the Ray
+    engine (one line otherwise), the Ray engine needs Ray installed, and a cluster's
+    address (the flag's or RAY_ADDRESS) must answer (study.ray_engine.check_reachable)."""
+    from hri_sim.commands.errors import UserError
+    if args.ray_address is not None and args.engine != "ray":
+        raise UserError("--ray-address: acts on --engine ray only; add --engine ray")
+    if args.engine == "ray":
+        import os
+
+        from study.ray_engine import check_reachable, import_ray
+        import_ray()
+        address = args.ray_address or os.environ.get("RAY_ADDRESS")
+        if address:
+            check_reachable(address)
 
 
 def human_traits(args):
