@@ -21,7 +21,7 @@ run: $(STAMP)
 	MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/hri-sim session
 
 test: $(STAMP)
-	MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/python -m pytest -n 2 -q
+	MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/python -m pytest -n 2 --dist loadgroup -q
 
 # The tests that run in the test's own process in a moment (under a minute): all but
 # those marked slow (real processes, physics sessions, long solves).

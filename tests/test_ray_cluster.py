@@ -24,7 +24,9 @@ from tests import processes
 from tests.cli import in_process
 from tests.conftest import REGULAR_LOGS, REPO
 
-pytestmark = pytest.mark.slow
+#: One cluster for the module: `make test` runs with `--dist loadgroup`, so xdist keeps
+#: the module's tests on one worker rather than starting a second cluster on the other.
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("ray_cluster")]
 
 STUDY = ["study", "--participants", "8", "--seconds", "20-30", "--seed", "3", "--kinematic",
          "--quiet"]
