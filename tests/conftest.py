@@ -12,6 +12,13 @@ import pytest
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
+# A suite started in the background by a shell without job control (`make test &`,
+# nohup) inherits SIGINT ignored, and so would every hri-sim process a test starts:
+# the tests that press Ctrl-C would then wait for an interruption that cannot come.
+# A handler here is reset to the default in each child at exec, as in a terminal.
+if signal.getsignal(signal.SIGINT) == signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+
 REPO = Path(__file__).resolve().parents[1]
 LOG_DIR = REPO / "tests" / "fixtures" / "mpc_hri_2016"
 HEADER_ONLY_LOG = LOG_DIR / "2016-10-2_12-53-44.txt"
