@@ -193,6 +193,15 @@ def test_a_ray_address_without_the_ray_engine_is_refused(tmp_path):
     assert not (tmp_path / "out").exists()
 
 
+def test_the_ports_a_node_is_given_are_all_different_and_not_the_clusters():
+    # Each chosen alone and released, two of a node's six ports once came out equal and
+    # the node refused to start ("a port number ... used by other components").
+    from hri_sim.bench.local_cluster import free_ports
+    taken = free_ports(1)
+    ports = free_ports(200, taken=tuple(taken))
+    assert len(set(ports)) == 200 and taken[0] not in ports
+
+
 def test_a_worker_node_killed_mid_study_changes_nothing(cluster, tmp_path):
     """The raylet of the worker node is killed by PID once the study's first results
     are in (its other tasks are running or queued); Ray runs them again on the head and
@@ -216,3 +225,4 @@ def test_a_worker_node_killed_mid_study_changes_nothing(cluster, tmp_path):
             study.wait()
         os.close(study.terminal)
     study_folder_equal(tmp_path / "whole", cluster.out / "killed")
+

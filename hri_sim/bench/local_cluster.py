@@ -36,9 +36,28 @@ STARTED = re.compile(rb"Ray runtime started")
 
 def free_port() -> int:
     """A TCP port on 127.0.0.1 nothing listens on now."""
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+    return free_ports(1)[0]
+
+
+def free_ports(count: int, taken: tuple[int, ...] = ()) -> list[int]:
+    """``count`` different TCP ports on 127.0.0.1 that nothing listens on now, none of
+    them in ``taken``. The sockets are held until all are chosen: a port released
+    before the next is asked for may be handed out again (two of a node's components
+    given one port, and the node refuses to start)."""
+    held: list[socket.socket] = []
+    ports: list[int] = []
+    try:
+        while len(ports) < count:
+            s = socket.socket()
+            held.append(s)
+            s.bind(("127.0.0.1", 0))
+            port = s.getsockname()[1]
+            if port not in taken:
+                ports.append(port)
+    finally:
+        for s in held:
+            s.close()
+    return ports
 
 
 def ray_executable() -> str:
@@ -76,12 +95,13 @@ class LocalCluster:
         self.stop()
 
     def _node_command(self, head: bool) -> list[str]:
-        ports = ["--node-manager-port", free_port(), "--object-manager-port", free_port(),
-                 "--metrics-export-port", free_port(), "--dashboard-agent-listen-port",
-                 free_port(), "--dashboard-agent-grpc-port", free_port(),
-                 "--runtime-env-agent-port", free_port(),
-                 # 0 and 0: each Ray worker binds a port the system chooses.
-                 "--min-worker-port", 0, "--max-worker-port", 0]
+        components = ("--node-manager-port", "--object-manager-port", "--metrics-export-port",
+                      "--dashboard-agent-listen-port", "--dashboard-agent-grpc-port",
+                      "--runtime-env-agent-port")
+        chosen = free_ports(len(components), taken=(self.port,))
+        ports = [item for pair in zip(components, chosen) for item in pair]
+        # 0 and 0: each Ray worker binds a port the system chooses.
+        ports += ["--min-worker-port", 0, "--max-worker-port", 0]
         if head:
             role = ["--head", "--port", self.port,
                     "--include-dashboard", "false", "--temp-dir", self.temp_dir]
